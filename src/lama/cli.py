@@ -1,0 +1,157 @@
+"""The ``lama`` command (LANGUAGE.md 9).
+
+Exit codes: 0 the job succeeded; 1 the job ran and failed; 2 the input is wrong
+(a ``file:line:column`` message on standard error, no traceback).  Every
+reporting subcommand takes ``--json`` and then prints one JSON document.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+from importlib import resources
+from pathlib import Path
+
+from lama import __version__
+from lama.errors import LamaError, LamaUserError
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # usage errors are input errors: exit 2
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def example_path(*parts: str) -> Path:
+    """A bundled example file (the piston, ...), wherever LAMA is installed."""
+    return Path(str(resources.files("lama").joinpath("examples", *parts)))
+
+
+def _emit(args, document: dict, text: str) -> None:
+    if getattr(args, "json", False):
+        sys.stdout.write(json.dumps(document, indent=2) + "\n")
+    else:
+        sys.stdout.write(text + "\n")
+
+
+def cmd_check(args) -> int:
+    from lama.read.model import load
+    from lama.summary import format_summary, model_summary
+
+    docs = []
+    for f in args.files:
+        model = load(f)
+        docs.append(model_summary(model, f))
+    document = docs[0] if len(docs) == 1 else {"files": docs}
+    _emit(args, document, "\n".join(format_summary(d) for d in docs))
+    return EXIT_OK
+
+
+def cmd_export(args) -> int:
+    from lama.geometry.mesh import export_part, mesh_volume
+    from lama.read.model import load
+
+    model = load(args.file)
+    part = model.part(args.part)
+    mesh = export_part(part, args.output)
+    poly = part.polyhedral_volume()
+    vol = mesh_volume(mesh)
+    doc = {
+        "part": part.name,
+        "output": str(args.output),
+        "triangles": int(len(mesh.faces)),
+        "watertight": bool(mesh.is_watertight),
+        "mesh_volume_m3": vol,
+        "polyhedral_volume_m3": poly,
+        "relative_difference": abs(vol - poly) / poly,
+    }
+    text = (
+        f"wrote {args.output}: {part.name}, {doc['triangles']} triangles, "
+        f"{'watertight' if doc['watertight'] else 'NOT watertight'}, volume matches the polyhedral model to "
+        f"{doc['relative_difference']:.1e} relative"
+    )
+    _emit(args, doc, text)
+    return EXIT_OK if doc["watertight"] else EXIT_FAILED
+
+
+def cmd_demo(args) -> int:
+    from lama.geometry.mesh import export_part
+    from lama.read.model import load
+    from lama.summary import format_summary, model_summary
+
+    parts_file = example_path("piston", "parts.lama")
+    model = load(parts_file)
+    summary = model_summary(model, "examples/piston/parts.lama")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in model.top_parts:
+        target = out / f"{name.lower()}.glb"
+        export_part(model.parts[name], target)
+        written.append(str(target))
+    summary["exported"] = written
+    text = format_summary(summary) + "\n" + "\n".join(f"  exported {w}" for w in written)
+    _emit(args, summary, text)
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="lama",
+        description="LAMA: task-level programs for a force-sensing manipulator, "
+        "after Lozano-Perez's Mechanical Assembly System (MIT, 1976).",
+        epilog="Exit codes: 0 success, 1 the job ran and failed, 2 the input is wrong.",
+    )
+    p.add_argument("--version", action="version", version=f"lama {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    d = sub.add_parser("demo", help="run the main job on the bundled piston example")
+    d.add_argument("--out", default="lama-demo", help="folder for the exported meshes (default: lama-demo)")
+    d.add_argument("--json", action="store_true", help="print one JSON document")
+    d.set_defaults(func=cmd_demo)
+
+    c = sub.add_parser("check", help="read .lama files and summarise their parts")
+    c.add_argument("files", nargs="+", metavar="FILE")
+    c.add_argument("--json", action="store_true", help="print one JSON document")
+    c.set_defaults(func=cmd_check)
+
+    e = sub.add_parser("export", help="write a part's exact mesh (.glb, .stl, .obj, .ply)")
+    e.add_argument("file", metavar="FILE")
+    e.add_argument("--part", required=True, help="the part to export")
+    e.add_argument("-o", "--output", required=True, help="output file; the suffix picks the format")
+    e.add_argument("--json", action="store_true", help="print one JSON document")
+    e.set_defaults(func=cmd_export)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help(sys.stderr)
+        return EXIT_INPUT
+    try:
+        return args.func(args)
+    except LamaUserError as e:
+        sys.stderr.write(e.render() + "\n")
+        return EXIT_INPUT
+    except LamaError as e:
+        sys.stderr.write(f"lama: {e}\n")
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        sys.stderr.write("lama: interrupted\n")
+        return 130
+    except Exception as e:  # an internal bug: say so plainly
+        if os.environ.get("LAMA_DEBUG"):
+            traceback.print_exc()
+        sys.stderr.write(f"lama: internal error ({type(e).__name__}: {e}); set LAMA_DEBUG=1 for the traceback\n")
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,94 @@
+"""Summaries of a model for people and programs (``lama check``, ``lama demo``).
+
+Pure functions: a :class:`lama.read.model.Model` in, plain dicts (JSON-ready) and
+text out.  Lengths are printed in the model's file unit, as LANGUAGE.md 2 asks.
+"""
+
+from __future__ import annotations
+
+from lama.geometry.decompose import decompose
+from lama.geometry.mesh import true_volume
+from lama.geometry.parts import Part
+from lama.read.model import Model
+from lama.units import UNIT_ABBREVIATION, length_from_si, volume_from_si
+
+
+def part_summary(part: Part, unit: str, pieces: bool = True) -> dict:
+    """One part: its primitives, volumes (true and polyhedral), bounds, pieces."""
+    tv, exact = true_volume(part)
+    poly = part.polyhedral_volume()
+    bounds = part.bounds()
+    out = {
+        "name": part.name,
+        "root": part.root,
+        "members": list(part.members),
+        "subparts": list(part.subparts),
+        "aliases": {k: list(v) for k, v in part.aliases.items()},
+        "material": part.material,
+        "density_kg_m3": part.density,
+        "primitives": [
+            {
+                "name": o.name,
+                "type": o.primitive.type_name,
+                "offset": [length_from_si(x, unit) for x in o.frame.translation],
+                "angles_rad": list(o.frame.angles()),
+                "true_volume": volume_from_si(
+                    o.primitive.true_volume(), unit
+                ),
+            }
+            for o in part.objects
+        ],
+        "true_volume": volume_from_si(tv, unit),
+        "true_volume_exact": exact,
+        "polyhedral_volume": volume_from_si(poly, unit),
+        "mass_kg": part.density * tv,
+        "bounds": [[length_from_si(x, unit) for x in row] for row in bounds],
+    }
+    if pieces:
+        d = decompose(part)
+        out["convex_pieces"] = len(d.pieces)
+        out["convex_surface_error"] = length_from_si(d.surface_error, unit)
+    return out
+
+
+def model_summary(model: Model, file: str) -> dict:
+    """Every part of the model (top-level parts first, then nested ones)."""
+    unit = model.unit
+    nested = [n for n in model.parts if n not in model.top_parts]
+    return {
+        "file": file,
+        "unit": unit,
+        "files_read": len(model.files),
+        "parts": [part_summary(model.parts[n], unit) for n in model.top_parts],
+        "nested_parts": [part_summary(model.parts[n], unit, pieces=False) for n in nested],
+        "objects": len(model.objects),
+    }
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def format_summary(summary: dict) -> str:
+    """The summary as text, one block per part."""
+    u = UNIT_ABBREVIATION[summary["unit"]]
+    lines = [f"{summary['file']}: {len(summary['parts'])} parts, {summary['objects']} objects (units: {summary['unit']})"]
+    for p in summary["parts"] + summary["nested_parts"]:
+        lo, hi = p["bounds"]
+        exact = "" if p["true_volume_exact"] else " (estimated)"
+        lines.append(f"  PART {p['name']}  root {p['root']}  {p.get('material') or 'density ' + _fmt(p['density_kg_m3']) + ' kg/m^3'}")
+        lines.append(
+            f"    volume {_fmt(p['true_volume'])} {u}^3 true{exact}, {_fmt(p['polyhedral_volume'])} {u}^3 polyhedral;"
+            f" mass {_fmt(p['mass_kg'] * 1000)} g"
+        )
+        lines.append(
+            "    bounds (" + " ".join(_fmt(x) for x in lo) + ") .. (" + " ".join(_fmt(x) for x in hi) + f") {u}"
+        )
+        if "convex_pieces" in p:
+            lines.append(f"    convex pieces {p['convex_pieces']} (outer surface within {_fmt(p['convex_surface_error'])} {u})")
+        for prim in p["primitives"]:
+            off = " ".join(_fmt(x) for x in prim["offset"])
+            lines.append(f"      {prim['type']:<9} {prim['name']:<18} at ({off}) {u}")
+        for alias, target in p["aliases"].items():
+            lines.append(f"      ALIAS {alias} -> {' '.join(target)}")
+    return "\n".join(lines)
