@@ -41,15 +41,59 @@ def _emit(args, document: dict, text: str) -> None:
 
 def cmd_check(args) -> int:
     from lama.read.model import load
-    from lama.summary import format_summary, model_summary
+    from lama.summary import cell_summary, format_summary, model_summary
 
     docs = []
     for f in args.files:
         model = load(f)
-        docs.append(model_summary(model, f))
+        doc = model_summary(model, f)
+        if model.cell is not None:
+            from lama.constraints.placement import build_world
+
+            world, reports = build_world(model.cell, dict(model.parts))
+            doc["cell"] = cell_summary(world, reports, model.unit)
+        docs.append(doc)
     document = docs[0] if len(docs) == 1 else {"files": docs}
     _emit(args, document, "\n".join(format_summary(d) for d in docs))
     return EXIT_OK
+
+
+def load_world(path: str):
+    """The model of ``path`` and the world of its cell (placements solved)."""
+    from lama.constraints.placement import build_world
+    from lama.errors import LamaModelError
+    from lama.read.model import load
+
+    model = load(path)
+    if model.cell is None:
+        raise LamaModelError(f"expected a work cell in {path} (TABLE, PLACE, ...), found only parts")
+    world, reports = build_world(model.cell, dict(model.parts))
+    return model, world, reports
+
+
+def cmd_query(args) -> int:
+    from lama.constraints.evaluate import evaluate
+    from lama.read.relations import read_relation
+    from lama.read.sexpr import parse
+
+    model, world, _ = load_world(args.cell)
+    nodes = parse(args.relation, "<query>")
+    if len(nodes) != 1:
+        from lama.errors import LamaModelError
+
+        raise LamaModelError(f"expected one relation, found {len(nodes)} forms", nodes[1].span if len(nodes) > 1 else None)
+    relation = read_relation(nodes[0], model.unit)
+    verdict = evaluate(relation, world)
+    from lama.units import UNIT_ABBREVIATION, length_from_si
+
+    doc = {"relation": str(relation), **verdict.to_dict(), "residual": length_from_si(verdict.residual, model.unit),
+           "unit": model.unit}
+    u = UNIT_ABBREVIATION[model.unit]
+    text = (f"{'holds' if verdict.holds else 'does not hold'}: {args.relation}\n"
+            f"  residual {doc['residual']:.6g} {u}, angle {verdict.angle:.6g} rad"
+            + (f"\n  {verdict.detail}" if verdict.detail else ""))
+    _emit(args, doc, text)
+    return EXIT_OK if verdict.holds else EXIT_FAILED
 
 
 def cmd_export(args) -> int:
@@ -115,10 +159,16 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--json", action="store_true", help="print one JSON document")
     d.set_defaults(func=cmd_demo)
 
-    c = sub.add_parser("check", help="read .lama files and summarise their parts")
+    c = sub.add_parser("check", help="read .lama files, summarise their parts and resolve their cell")
     c.add_argument("files", nargs="+", metavar="FILE")
     c.add_argument("--json", action="store_true", help="print one JSON document")
     c.set_defaults(func=cmd_check)
+
+    q = sub.add_parser("query", help="whether a relation holds in a cell, and its residual (exit 1 if not)")
+    q.add_argument("cell", metavar="CELL")
+    q.add_argument("relation", metavar="RELATION", help="e.g. '(AGAINST [ROD BAR BACK] [TABLE TOP])'")
+    q.add_argument("--json", action="store_true", help="print one JSON document")
+    q.set_defaults(func=cmd_query)
 
     e = sub.add_parser("export", help="write a part's exact mesh (.glb, .stl, .obj, .ply)")
     e.add_argument("file", metavar="FILE")

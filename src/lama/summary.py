@@ -65,6 +65,28 @@ def model_summary(model: Model, file: str) -> dict:
     }
 
 
+def cell_summary(world, reports: dict, unit: str) -> dict:
+    """Every solid of the world at its resolved pose, in the file's unit."""
+    import math
+
+    out = {"manipulator": world.manipulator.name, "parts": {}, "fixtures": {}}
+    for group, items in (("fixtures", world.fixtures), ("parts", world.parts)):
+        for name, placed in items.items():
+            entry = {
+                "offset": [length_from_si(x, unit) for x in placed.pose.translation],
+                "angles_deg": [math.degrees(a) for a in placed.pose.angles()],
+                "bounds": [[length_from_si(x, unit) for x in row] for row in placed.part.bounds(placed.pose)],
+            }
+            if group == "parts":
+                entry["uncertainty"] = {
+                    "position": length_from_si(placed.uncertainty.position, unit),
+                    "angle_deg": math.degrees(placed.uncertainty.angle),
+                }
+                entry["solved"] = reports.get(name)
+            out[group][name] = entry
+    return out
+
+
 def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
@@ -91,4 +113,13 @@ def format_summary(summary: dict) -> str:
             lines.append(f"      {prim['type']:<9} {prim['name']:<18} at ({off}) {u}")
         for alias, target in p["aliases"].items():
             lines.append(f"      ALIAS {alias} -> {' '.join(target)}")
+    cell = summary.get("cell")
+    if cell:
+        lines.append(f"  CELL  manipulator {cell['manipulator']}")
+        for group in ("fixtures", "parts"):
+            for name, e in cell[group].items():
+                off = " ".join(_fmt(x) for x in e["offset"])
+                ang = " ".join(_fmt(x) for x in e["angles_deg"])
+                how = " (solved by FINDSPACE)" if e.get("solved") else ""
+                lines.append(f"    {name:<12} at ({off}) {u}, angles ({ang}) deg{how}")
     return "\n".join(lines)

@@ -38,3 +38,28 @@ TRUE_VOLUME_SIDES = 256
 #: Relative agreement expected between two exact computations of one volume
 #: (a CSG mesh in double precision and the analytic inclusion-exclusion value).
 VOLUME_REL_EPS = 1e-9
+
+# --- the spatial model (INTERSECTION, swept volumes, FINDSPACE) ---------------
+
+#: Two solids overlapping by no more than this depth (metres), or apart by no
+#: more than it, *touch*; they collide only beyond it.  A part resting on the
+#: table touches it; a peg in a hole with clearance touches nothing.  0.1
+#: micrometre: far below the 12.7 um clearances LAMA plans for, far above rounding.
+OVERLAP_EPS = 1e-7
+
+#: The largest arc (radians) of a rotation bounded by one convex piece of a
+#: swept volume; a longer rotation is split into equal arcs no longer than this.
+SWEEP_ARC_MAX = 0.2617993877991494  # pi / 12
+
+#: Widths (metres) below which an interval of a box set is treated as a point:
+#: it is kept (a zero-width range is a legal, if tight, range), never dropped.
+INTERVAL_EPS = 1e-12
+
+# --- checking relations on a state (lama.constraints.evaluate) ---------------
+
+#: A relation's distances hold within this (metres): 1 micrometre, a tenth of
+#: the clearances LAMA plans for and far above the solver's rounding.
+RELATION_LENGTH_EPS = 1e-6
+
+#: A relation's angles hold within this (radians).
+RELATION_ANGLE_EPS = 1e-6

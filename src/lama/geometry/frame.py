@@ -148,9 +148,9 @@ class Frame:
     def angles(self) -> tuple[float, float, float]:
         """Euler angles (ax, ay, az) with R = Rz(az) Ry(ay) Rx(ax), ay in [-pi/2, pi/2]."""
         r = self._r
-        sy = -float(np.clip(r[2, 0], -1.0, 1.0))
-        ay = math.asin(sy)
-        if abs(r[2, 0]) < 1.0 - 1e-12:
+        cy = math.hypot(r[0, 0], r[1, 0])
+        ay = math.atan2(-r[2, 0], cy)  # well conditioned, unlike asin near +-pi/2
+        if cy > 1e-12:
             ax = math.atan2(r[2, 1], r[2, 2])
             az = math.atan2(r[1, 0], r[0, 0])
         else:  # gimbal lock: put the whole rotation about z into az, ax = 0

@@ -162,25 +162,28 @@ class Part:
                         return False
         return True
 
-    def bounds(self) -> np.ndarray:
-        """Bounds of the positive primitives' true solids in the part's frame."""
+    def bounds(self, pose: Frame | None = None) -> np.ndarray:
+        """Axis-aligned bounds ``[[min xyz], [max xyz]]`` of the positive
+        primitives' true solids, in the part's frame or, given ``pose``, in the
+        frame the part is placed in."""
+        pose = Frame.identity() if pose is None else pose
         lo = np.full(3, np.inf)
         hi = np.full(3, -np.inf)
         for o in self.objects:
             if o.negative:
                 continue
-            b = o.primitive.true_bounds()
-            corners = np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
-            w = o.frame.apply(corners)
-            if isinstance(o.primitive, Cylinder):
-                # Exact bounds of a true cylinder: the end discs' extents.
-                axis = o.frame.axis(2)
-                r = o.primitive.radius
-                ext = r * np.sqrt(np.clip(1.0 - axis**2, 0.0, 1.0))
-                ends = o.frame.apply(np.array([[0, 0, -o.primitive.length / 2], [0, 0, o.primitive.length / 2]]))
-                w = np.vstack([ends - ext, ends + ext])
-            lo = np.minimum(lo, w.min(axis=0))
-            hi = np.maximum(hi, w.max(axis=0))
+            frame = pose @ o.frame
+            prim = o.primitive
+            if isinstance(prim, Cylinder):
+                # Exact for a true cylinder: its end discs' extents.
+                axis = frame.axis(2)
+                ext = prim.radius * np.sqrt(np.clip(1.0 - axis**2, 0.0, 1.0))
+                ends = frame.apply(np.array([[0.0, 0.0, -prim.length / 2], [0.0, 0.0, prim.length / 2]]))
+                pts = np.vstack([ends - ext, ends + ext])
+            else:
+                pts = frame.apply(prim.polyhedron.vertices)
+            lo = np.minimum(lo, pts.min(axis=0))
+            hi = np.maximum(hi, pts.max(axis=0))
         return np.vstack([lo, hi])
 
 

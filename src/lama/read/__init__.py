@@ -13,7 +13,13 @@ from lama.read.sexpr import (
     to_text,
 )
 
+from lama.read import cell as _cell  # noqa: E402,F401  (registers the cell's forms)
+from lama.read.model import Model, load, loads  # noqa: E402
+
 __all__ = [
+    "Model",
+    "load",
+    "loads",
     "FeaturePath",
     "Keyword",
     "Node",

@@ -26,6 +26,8 @@ from lama.geometry.frame import Frame
 from lama.geometry.links import LinkRelation, solve_link
 from lama.geometry.parts import MATERIAL_DENSITY, DEFAULT_DENSITY, Part, PartObject, Resolved, resolve
 from lama.geometry.primitives import Cuboid, Cylinder, Primitive
+from lama.constraints.cellspec import CellSpec
+from lama.spatial.world import Manipulator, Table
 from lama.read.sexpr import FeaturePath, Node, Number, SList, String, Symbol, parse, to_text
 from lama.read.values import positive_scalar, vector
 from lama.units import FILE_UNITS, Dimension
@@ -76,6 +78,7 @@ class Model:
     unit: str
     files: tuple[str, ...]
     part_spans: Mapping[str, SourceSpan | None] = field(default_factory=dict)
+    cell: CellSpec | None = None
 
     def part(self, name: str) -> Part:
         try:
@@ -148,6 +151,21 @@ class _Builder:
         self.reading: list[str] = []
         self.unit = "INCH"
         self.main_unit: str | None = None
+        self.cell: dict = {}  # the work cell's forms (lama.read.cell)
+        self.cell_seen: dict[str, SourceSpan | None] = {}
+
+    def check_new_name(self, name: str, node: Node) -> None:
+        """Raise unless ``name`` is not yet an object, part or obstacle."""
+        earlier = None
+        if name in self.objects:
+            earlier = self.objects[name].span
+        elif name in self.parts:
+            earlier = self.part_spans.get(name)
+        elif any(o.name == name for o in self.cell.get("obstacles", [])) or name in ("TABLE", "VISE", "HAND"):
+            earlier = "the cell" if name in ("TABLE", "VISE", "HAND") else "an OBSTACLE"
+        else:
+            return
+        raise _err(f"expected a new name, found {name}, already defined at {earlier}", node)
 
     # --- files ------------------------------------------------------------------
     def read_file(self, path: Path, span: SourceSpan | None) -> None:
@@ -286,6 +304,24 @@ class _Builder:
                 f"expected every object to be a member of a PART, found {names} in none", loose[0].span
             )
         top = tuple(name for name in self.parts if name not in self.member_of)
+        for name in top:
+            root = self.parts[name].root
+            if root in self.links:
+                link = self.links[root]
+                raise LamaModelError(
+                    f"expected the PART {name}, whose root {root} is LINKed to {link.parent}, "
+                    f"to be a member of a PART that also has {link.parent}",
+                    link.span,
+                )
+        cell = None
+        if self.cell_seen or self.cell:
+            cell = CellSpec(
+                manipulator=self.cell.get("manipulator", Manipulator()),
+                table=self.cell.get("table", Table()),
+                vise=self.cell.get("vise"),
+                obstacles=tuple(self.cell.get("obstacles", [])),
+                places=tuple(self.cell.get("places", [])),
+            )
         return Model(
             parts=MappingProxyType(dict(self.parts)),
             top_parts=top,
@@ -294,6 +330,7 @@ class _Builder:
             unit=self.main_unit or "INCH",
             files=tuple(self.files),
             part_spans=MappingProxyType(dict(self.part_spans)),
+            cell=cell,
         )
 
 
@@ -329,12 +366,7 @@ def _object(b: _Builder, node: SList) -> None:
     name = _symbol(props["NAME"].items[1], "an object name", props["NAME"])
     if len(props["NAME"].items) != 2:
         raise _err("expected (NAME name)", props["NAME"])
-    if name in b.objects or name in b.parts:
-        earlier = b.objects[name].span if name in b.objects else b.part_spans.get(name)
-        raise LamaModelError(
-            f"expected a new name, found {name}, already defined" + (f" at {earlier}" if earlier else ""),
-            props["NAME"].items[1].span,
-        )
+    b.check_new_name(name, props["NAME"].items[1])
     required, optional = _TYPE_PROPERTIES[tname]
     allowed = required | optional | {"TYPE", "NAME"}
     for key, p in props.items():
@@ -439,9 +471,7 @@ for _name in SYMBOLIC_LINKS:
 def _part(b: _Builder, node: SList) -> None:
     items = node.items
     name = _symbol(items[1] if len(items) > 1 else None, "a part name", node)
-    if name in b.parts or name in b.objects:
-        earlier = b.part_spans.get(name) if name in b.parts else b.objects[name].span
-        raise _err(f"expected a new name, found {name}, already defined at {earlier}", items[1])
+    b.check_new_name(name, items[1])
     members: list[str] = []
     density = DEFAULT_DENSITY
     material = None
@@ -480,17 +510,18 @@ def _part(b: _Builder, node: SList) -> None:
         if o in b.symbolic:
             b.solve_symbolic(o)
     inside = set(obj_names)
-    roots = []
-    for o in obj_names:
-        link = b.links.get(o)
-        if link is None:
-            roots.append(o)
-        elif link.parent not in inside:
-            raise _err(f"expected {o}'s link parent {link.parent} to be a member of {name} too, found it outside", node)
+    # The root has no LINK parent inside the part; its LINK to an object
+    # outside, if any, is where the part will sit in an enclosing part.
+    roots = [o for o in obj_names if o not in b.links or b.links[o].parent not in inside]
     if len(roots) != 1:
+        outside = [o for o in roots if o in b.links]
+        hint = (
+            f"; {', '.join(f'{o} is linked to {b.links[o].parent}, outside {name}' for o in outside)}"
+            if outside else "; LINK the others to it"
+        )
         raise _err(
-            f"expected exactly one member of {name} without a LINK parent (its root), found {len(roots)}: "
-            f"{', '.join(roots)}; LINK the others to it",
+            f"expected exactly one member of {name} without a LINK parent inside it (its root), "
+            f"found {len(roots)}: {', '.join(roots)}{hint}",
             node,
         )
     root = roots[0]

@@ -17,6 +17,7 @@ Lexical rules:
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from typing import Union
@@ -108,7 +109,8 @@ class _Scanner:
     def __init__(self, text: str, file: str):
         self.text = text
         self.file = file
-        self.lines = text.splitlines() or [""]
+        # Lines as the scanner counts them: split on newlines only.
+        self.lines = [line.rstrip("\r") for line in text.split("\n")] or [""]
         self.pos = 0
         self.line = 1
         self.col = 1
@@ -146,7 +148,10 @@ def _atom(token: str, span: SourceSpan) -> Node:
     if _INT.match(token):
         return Number(int(token), span)
     if _FLOAT.match(token):
-        return Number(float(token), span)
+        value = float(token)
+        if not math.isfinite(value):
+            raise LamaSyntaxError(f"expected a finite number, found {token} (too large for a double)", span)
+        return Number(value, span)
     if token == ":":
         return Separator(span)
     if token.endswith(":"):

@@ -47,16 +47,16 @@ def _eval(node: Node, slot: Dimension, unit: str) -> tuple[float, Dimension | No
     if isinstance(node, Symbol):
         m = _PI.match(node.name)
         if m:
-            value = math.pi / (float(m.group(2)) if m.group(2) else 1.0)
             if m.group(2) and float(m.group(2)) == 0:
                 raise LamaModelError("expected a divisor other than 0 in PI/k", node.span)
+            value = math.pi / (float(m.group(2)) if m.group(2) else 1.0)
             return (-value if m.group(1) == "-" else value), None
         raise LamaModelError(f"expected a number, found the name {node.name}", node.span)
     if isinstance(node, SList) and node.head in WRAPPERS:
         dim, factor = WRAPPERS[node.head]
         if len(node.items) != 2:
             raise LamaModelError(f"expected ({node.head} number), found {_describe(node)}", node.span)
-        if isinstance(node.items[1], SList) and node.items[1].head not in WRAPPERS and node.items[1].head not in "+-*/":
+        if isinstance(node.items[1], SList) and node.items[1].head not in WRAPPERS and node.items[1].head not in ("+", "-", "*", "/"):
             raise LamaModelError(
                 f"expected one number in ({node.head} ...), found a list; a vector is written "
                 f"({node.head} (x y z)) where a vector is expected",
@@ -113,6 +113,8 @@ def _eval(node: Node, slot: Dimension, unit: str) -> tuple[float, Dimension | No
 def scalar(node: Node, slot: Dimension, unit: str) -> float:
     """The node as an SI value for a slot of dimension ``slot``."""
     value, dim = _eval(node, slot, unit)
+    if not math.isfinite(value):
+        raise LamaModelError(f"expected a finite number, found {_describe(node)}, which overflows", node.span)
     if dim is None:
         return value * _bare_factor(slot, unit)
     if dim is not slot:

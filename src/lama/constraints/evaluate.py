@@ -1,0 +1,323 @@
+"""Checking a relation on a concrete world state (thesis III.4, III.5).
+
+:func:`evaluate` answers whether a relation holds and by how much it misses:
+``residual`` (metres) and ``angle`` (radians) are 0 when it holds exactly and
+grow with the violation, so a verifier can report "missed by 12 um".  A relation
+holds when its residuals are within :data:`lama.tolerances.RELATION_LENGTH_EPS`
+and :data:`lama.tolerances.RELATION_ANGLE_EPS` (or ALMOST's own tolerance).
+
+The definitions are the thesis's (III.4), made precise where it is brief:
+
+- AGAINST: faces coplanar, normals opposed, and the faces OVERLAP; a cylinder's
+  side against a face: axis perpendicular to the normal, centre a radius in
+  front of the face, the contact line over the face.
+- ALIGNED+ / ALIGNED-: faces coplanar with normals the same way / opposed;
+  cylinders: axes the same way / opposed and collinear.
+- ALIGNED&CENTERED: ALIGNED- and the centres on one normal line.
+- FACING+ / FACING-: orientation vectors parallel / opposed (no position).
+- OVERLAPS: the first face projected along the second's normal meets it.
+- CONTACT: the two solids touch: the gap between them is within the tolerance
+  and neither penetrates the other (beyond OVERLAP_EPS).
+- FITS-IN peg hole: axes parallel (either sense), the peg's axis within the
+  clearance of the hole's over their common length, the peg's radius below the
+  hole's, and the peg fully in: its axial overlap with the hole equals the full
+  insertion depth, the smaller of the two lengths.  (PARTLY (FITS-IN ...) f): the
+  overlap is f times the full depth; without f, strictly between none and full.
+- LEFT-OF etc.: one solid's extreme along the table axis beyond the other's
+  opposite extreme; WEAK-LEFT-OF etc. compare the same-side extremes.
+- BETWEEN p a b: p's centre projects onto the segment from a's centre to b's.
+- AND: all hold (residual the largest); OR: one holds (the smallest);
+  NOT: the inner relation fails (residual 0 when NOT holds, else the
+  tolerance: how far to move to make it fail is not computed).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lama.constraints.relations import ORDER_RELATIONS, WEAK_RELATIONS, Direction, Ref, Relation
+from lama.errors import LamaModelError
+from lama.geometry.frame import Frame
+from lama.geometry.links import faces_overlap
+from lama.geometry.parts import Part, Resolved
+from lama.geometry.primitives import CurvedSide, Cylinder, Face
+from lama.spatial.world import World
+from lama.tolerances import OVERLAP_EPS, RELATION_ANGLE_EPS, RELATION_LENGTH_EPS
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """Whether a relation holds, and by how much it misses (metres, radians)."""
+
+    holds: bool
+    residual: float
+    angle: float = 0.0
+    detail: str = ""
+
+    def to_dict(self) -> dict:
+        return {"holds": self.holds, "residual_m": self.residual, "angle_rad": self.angle, "detail": self.detail}
+
+
+@dataclass(frozen=True)
+class _Geom:
+    ref: Ref
+    resolved: Resolved
+    pose: Frame
+
+    @property
+    def feature(self):
+        return self.resolved.world_feature(self.pose)
+
+    @property
+    def frame(self) -> Frame:
+        return self.resolved.in_world(self.pose)
+
+    @property
+    def part(self) -> Part:
+        return self.resolved.part
+
+
+def _geom(world: World, ref: Ref) -> _Geom:
+    try:
+        resolved, pose = world.resolve(ref.path)
+    except LamaModelError as e:
+        raise e.located(ref.span) from None
+    return _Geom(ref, resolved, pose)
+
+
+def _angle(u, v) -> float:
+    c = float(np.clip(np.dot(u, v) / (np.linalg.norm(u) * np.linalg.norm(v)), -1.0, 1.0))
+    return math.acos(c)
+
+
+def _verdict(residual: float, angle: float, detail: str, length_tol: float, angle_tol: float) -> Verdict:
+    return Verdict(residual <= length_tol and angle <= angle_tol, residual, angle, detail)
+
+
+def _orientation(g: _Geom | Direction) -> np.ndarray:
+    if isinstance(g, Direction):
+        return np.array(g.vector)
+    f = g.feature
+    if isinstance(f, Face):
+        return f.normal
+    if isinstance(f, CurvedSide):
+        return f.axis
+    prim = g.resolved.primitive if g.resolved.obj is not None else g.part.root_object.primitive
+    if isinstance(prim, Cylinder):
+        return g.frame.axis(2)
+    raise LamaModelError(f"expected a face, a SIDE or a cylinder, found {g.ref}, which has no orientation vector", g.ref.span)
+
+
+def _cylinder(g: _Geom) -> tuple[Cylinder, Frame]:
+    """The cylinder a path names (an object, its SIDE, or a part whose root is one)."""
+    obj = g.resolved.obj if g.resolved.obj is not None else g.part.object(
+        (g.resolved.subpart or g.part).root
+    )
+    if not isinstance(obj.primitive, Cylinder):
+        raise LamaModelError(f"expected a cylinder or cylindrical hole, found {g.ref}, a {obj.primitive.type_name}", g.ref.span)
+    return obj.primitive, g.pose @ obj.frame
+
+
+def _face(g: _Geom, relation: str) -> Face:
+    f = g.feature
+    if not isinstance(f, Face):
+        raise LamaModelError(f"expected a face in {relation}, found {g.ref}", g.ref.span)
+    return f
+
+
+def _polygon_gap(mine: Face, theirs: Face) -> float:
+    """How far ``mine``, projected on ``theirs``' plane, is from overlapping it."""
+    if faces_overlap(mine, theirs, Frame.identity()):
+        return 0.0
+    inv = theirs.frame.inverse()
+    c = inv.apply(mine.center)[:2]
+    hu, hv = theirs.half_extent if theirs.radius == 0 else (theirs.radius, theirs.radius)
+    gap_out = np.maximum(np.abs(c) - np.array([hu, hv]), 0.0)
+    size = max(mine.half_extent) if mine.radius == 0 else mine.radius
+    return max(float(np.linalg.norm(gap_out)) - size, RELATION_LENGTH_EPS * 2)
+
+
+def evaluate(relation: Relation, world: World, length_tol: float = RELATION_LENGTH_EPS,
+             angle_tol: float = RELATION_ANGLE_EPS) -> Verdict:
+    """Whether ``relation`` holds in ``world``, with its residuals."""
+    kind = relation.kind
+    if kind == "AND":
+        vs = [evaluate(a, world, length_tol, angle_tol) for a in relation.args]
+        return Verdict(all(v.holds for v in vs), max(v.residual for v in vs), max(v.angle for v in vs),
+                       "; ".join(v.detail for v in vs if not v.holds))
+    if kind == "OR":
+        vs = [evaluate(a, world, length_tol, angle_tol) for a in relation.args]
+        best = min(vs, key=lambda v: (not v.holds, v.residual, v.angle))
+        return Verdict(any(v.holds for v in vs), best.residual, best.angle, best.detail)
+    if kind == "NOT":
+        inner = evaluate(relation.args[0], world, length_tol, angle_tol)
+        if inner.holds:
+            return Verdict(False, length_tol, 0.0, f"{relation.args[0]} holds")
+        return Verdict(True, 0.0, 0.0, "")
+    if kind == "ALMOST":
+        inner_rel = relation.args[0]
+        tol = float(relation.value)
+        if inner_rel.kind in ("ALIGNED+", "ALIGNED-", "FACING+", "FACING-"):
+            return evaluate(inner_rel, world, length_tol, max(angle_tol, tol))
+        return evaluate(inner_rel, world, max(length_tol, tol), angle_tol)
+    if kind == "PARTLY":
+        return _fits_in(relation.args[0], world, length_tol, angle_tol, partly=True, fraction=relation.value)
+    if kind == "FITS-IN":
+        return _fits_in(relation, world, length_tol, angle_tol, partly=False, fraction=None)
+    args = [a if isinstance(a, Direction) else _geom(world, a) for a in relation.args]
+    if kind in ("FACING+", "FACING-"):
+        u, v = _orientation(args[0]), _orientation(args[1])
+        ang = _angle(u, v if kind == "FACING+" else -v)
+        return _verdict(0.0, ang, f"orientation off by {math.degrees(ang):.4g} deg", length_tol, angle_tol)
+    if kind in ("AGAINST", "ALIGNED+", "ALIGNED-", "ALIGNED&CENTERED"):
+        return _planar(kind, args[0], args[1], length_tol, angle_tol)
+    if kind == "OVERLAPS":
+        a, b = _face(args[0], kind), _face(args[1], kind)
+        gap = _polygon_gap(a, b)
+        return _verdict(gap, 0.0, f"faces apart by {gap:.4g} m" if gap else "", length_tol, angle_tol)
+    if kind == "CONTACT":
+        return _contact(args[0], args[1], world, length_tol)
+    if kind in ORDER_RELATIONS or kind in WEAK_RELATIONS:
+        axis, sense = ORDER_RELATIONS.get(kind) or WEAK_RELATIONS[kind]
+        a, b = _bounds(args[0]), _bounds(args[1])
+        if kind in ORDER_RELATIONS:
+            # A LEFT-OF B: A's rightmost part left of B's leftmost part.
+            miss = (a[1][axis] - b[0][axis]) if sense < 0 else (b[1][axis] - a[0][axis])
+        else:
+            # WEAK-LEFT-OF: A's leftmost part left of B's leftmost part.
+            miss = (a[0][axis] - b[0][axis]) if sense < 0 else (b[1][axis] - a[1][axis])
+        miss = max(0.0, float(miss))
+        return _verdict(miss, 0.0, f"misses by {miss:.4g} m" if miss else "", length_tol, angle_tol)
+    if kind == "BETWEEN":
+        p, a, b = (g.frame.translation for g in args)
+        ab = b - a
+        t = float(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300))
+        miss = max(0.0, -t, t - 1.0) * float(np.linalg.norm(ab))
+        return _verdict(miss, 0.0, f"projects {miss:.4g} m outside the segment" if miss else "", length_tol, angle_tol)
+    raise LamaModelError(f"{kind} cannot be checked on a state by this release", relation.span)
+
+
+def _planar(kind: str, a: _Geom, b: _Geom, length_tol: float, angle_tol: float) -> Verdict:
+    fa, fb = a.feature, b.feature
+    if isinstance(fa, Face) and isinstance(fb, Face):
+        n = fb.normal
+        target = n if kind == "ALIGNED+" else -n
+        ang = _angle(fa.normal, target)
+        dist = abs(float(np.dot(n, fa.center - fb.center)))
+        res = dist
+        detail = [f"off the plane by {dist:.4g} m"] if dist > length_tol else []
+        if kind == "AGAINST":
+            gap = _polygon_gap(fa, fb)
+            res = max(res, gap)
+            if gap > 0:
+                detail.append(f"faces do not overlap (apart by {gap:.4g} m)")
+        if kind == "ALIGNED&CENTERED":
+            d = fa.center - fb.center
+            lateral = float(np.linalg.norm(d - np.dot(d, n) * n))
+            res = max(res, lateral)
+            if lateral > length_tol:
+                detail.append(f"centres {lateral:.4g} m off the normal line")
+        if ang > angle_tol:
+            detail.append(f"normals off by {math.degrees(ang):.4g} deg")
+        return _verdict(res, ang, "; ".join(detail), length_tol, angle_tol)
+    side, face = (fa, fb) if isinstance(fa, CurvedSide) else (fb, fa)
+    if isinstance(side, CurvedSide) and isinstance(face, Face):
+        if kind != "AGAINST":
+            raise LamaModelError(f"expected {kind} between two faces or two cylinders, found a SIDE and a face", a.ref.span)
+        ang = abs(math.pi / 2 - _angle(side.axis, face.normal))
+        dist = abs(float(np.dot(face.normal, side.frame.translation - face.center)) - side.radius)
+        detail = []
+        if dist > length_tol:
+            detail.append(f"axis {dist:.4g} m from a radius off the face")
+        if ang > angle_tol:
+            detail.append(f"axis off parallel by {math.degrees(ang):.4g} deg")
+        if not faces_overlap(CurvedSide(side.name, Frame.identity(), side.radius, side.half_length), face, side.frame):
+            detail.append("the contact line is off the face")
+            dist = max(dist, 2 * length_tol)
+        return _verdict(dist, ang, "; ".join(detail), length_tol, angle_tol)
+    if kind in ("ALIGNED+", "ALIGNED-"):
+        ca, fra = _cylinder(a)
+        cb, frb = _cylinder(b)
+        axis = frb.axis(2)
+        ang = _angle(fra.axis(2), axis if kind == "ALIGNED+" else -axis)
+        d = fra.translation - frb.translation
+        lateral = float(np.linalg.norm(d - np.dot(d, axis) * axis))
+        return _verdict(lateral, ang, f"axes {lateral:.4g} m apart" if lateral > length_tol else "", length_tol, angle_tol)
+    raise LamaModelError(f"expected faces or cylinders in {kind}, found {a.ref} and {b.ref}", a.ref.span)
+
+
+def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, partly: bool,
+             fraction: float | None) -> Verdict:
+    if rel.kind != "FITS-IN":
+        raise LamaModelError(f"expected PARTLY to modify FITS-IN, found {rel.kind}", rel.span)
+    peg_g, hole_g = _geom(world, rel.args[0]), _geom(world, rel.args[1])
+    peg, pf = _cylinder(peg_g)
+    hole, hf = _cylinder(hole_g)
+    if not hole.negative:
+        raise LamaModelError(f"expected a hole (CYL-HOLE) as the second argument of FITS-IN, found {hole_g.ref}", hole_g.ref.span)
+    ha = hf.axis(2)
+    ang = min(_angle(pf.axis(2), ha), _angle(pf.axis(2), -ha))
+    # The peg's extent along the hole's axis, from the hole's centre.
+    s = float(np.dot(pf.translation - hf.translation, ha))
+    half = peg.length / 2.0 * abs(float(np.dot(pf.axis(2), ha)))
+    lo, hi = max(s - half, -hole.length / 2.0), min(s + half, hole.length / 2.0)
+    overlap = max(0.0, hi - lo)
+    full = min(peg.length, hole.length)
+    clearance = hole.radius - peg.radius
+    lateral = 0.0
+    if overlap > 0:
+        for z in (lo, hi):
+            # The peg's axis point at hole-axial coordinate z.
+            t = (z - s) / max(float(np.dot(pf.axis(2), ha)), 1e-12) if abs(np.dot(pf.axis(2), ha)) > 1e-12 else 0.0
+            p = pf.translation + t * pf.axis(2) - hf.translation
+            lateral = max(lateral, float(np.linalg.norm(p - np.dot(p, ha) * ha)))
+    detail = []
+    res = max(0.0, lateral - clearance)
+    if clearance <= 0:
+        res = max(res, -clearance + length_tol * 2)
+        detail.append(f"the peg's radius is not below the hole's (by {-clearance:.4g} m)")
+    elif lateral > clearance + length_tol:
+        detail.append(f"the peg's axis is {lateral:.4g} m off the hole's, beyond the clearance {clearance:.4g} m")
+    if partly and fraction is None:
+        if overlap <= length_tol:
+            res = max(res, length_tol * 2 - overlap)
+            detail.append("the peg is not in the hole")
+        elif overlap >= full - length_tol:
+            res = max(res, overlap - full + 2 * length_tol)
+            detail.append("the peg is all the way in, not partly")
+    else:
+        want = full * (fraction if partly else 1.0)
+        miss = abs(overlap - want)
+        res = max(res, miss)
+        if miss > length_tol:
+            detail.append(f"inserted {overlap:.4g} m of {want:.4g} m")
+    if ang > angle_tol:
+        detail.append(f"axes off parallel by {math.degrees(ang):.4g} deg")
+    return _verdict(res, ang, "; ".join(detail), length_tol, angle_tol)
+
+
+def _bounds(g: _Geom) -> np.ndarray:
+    if g.resolved.obj is not None:
+        sub = Part("_", (g.resolved.obj,), g.resolved.obj.name, (g.resolved.obj.name,))
+        return sub.bounds(g.pose)
+    if g.resolved.subpart is not None:
+        return g.resolved.subpart.bounds(g.pose @ g.resolved.frame)
+    return g.part.bounds(g.pose)
+
+
+def _contact(a: _Geom, b: _Geom, world: World, length_tol: float) -> Verdict:
+    from lama.spatial.intersection import Solid, distance  # the narrow phase (coal)
+
+    def solid(g: _Geom) -> Solid:
+        return Solid.from_part(g.part, g.pose, name=g.part.name)
+
+    d = distance(solid(a), solid(b))
+    if d < -OVERLAP_EPS:
+        return Verdict(False, -d, 0.0, f"{a.ref} and {b.ref} interpenetrate by {-d:.4g} m")
+    gap = max(0.0, d)
+    return _verdict(gap, 0.0, f"{gap:.4g} m apart" if gap > length_tol else "", length_tol, math.inf)
+
+

@@ -1,0 +1,300 @@
+"""Building the world from the cell: poses given, poses found (thesis III.3.2).
+
+:func:`build_world` places the fixtures, then every part placed by pose, then
+solves each ``(PLACE part SUCH-THAT relation... (NEAR x y))`` in the order
+written, against everything placed before it, and finally rejects any initial
+state in which two solids overlap (naming both and the overlap).
+
+Solving a placement (FINDSPACE, thesis III.3.2, with orientations as appendix 2
+proposes):
+
+1. The *support* relation is the AGAINST that puts a face or the curved side of
+   the part on an upward face of something already placed (the table, an
+   obstacle's top).  It fixes the part's orientation up to a rotation theta
+   about the vertical, and its height.
+2. For each theta in :data:`ORIENTATION_STEPS` samples of a turn, the part's
+   footprint there is an aligned box; the obstacles are the convex pieces of
+   every other solid that reach into the part's height band, as aligned boxes;
+   order relations (LEFT-OF, ..., WEAK-...) narrow the region.  FINDSPACE
+   (:func:`lama.spatial.findspace.free_positions`) gives the legal positions.
+3. The answer is the legal pose nearest to NEAR (the support face's centre when
+   NEAR is absent); the relations are then checked on it exactly, and the pose
+   is checked free of collision with the exact intersection test.
+
+Failure carries its evidence: :class:`NoPlacement` names the support, the
+region and the obstacles that filled it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from lama.constraints.evaluate import evaluate
+from lama.constraints.relations import ORDER_RELATIONS, WEAK_RELATIONS, Ref, Relation
+from lama.errors import LamaModelError, LamaPlanningError
+from lama.geometry.decompose import decompose
+from lama.geometry.frame import Frame, rot_z, rotation_between
+from lama.geometry.parts import Part
+from lama.geometry.primitives import CurvedSide, Face
+from lama.constraints.cellspec import CellSpec, PlaceSpec
+from lama.spatial.boxes import Box, Interval
+from lama.spatial.findspace import free_positions
+from lama.spatial.intersection import IntersectionIndex, Solid
+from lama.spatial.world import Placed, World
+from lama.tolerances import OVERLAP_EPS
+
+#: Orientations about the vertical tried for a part placed by SUCH-THAT.
+ORIENTATION_STEPS = 72
+
+
+class NoPlacement(LamaPlanningError):
+    """No legal pose: ``evidence`` says which support, region and obstacles."""
+
+    def __init__(self, message: str, part: str, support: str, region, obstacles: tuple[str, ...], span=None):
+        super().__init__(message)
+        self.part = part
+        self.support = support
+        self.region = region
+        self.obstacles = obstacles
+        self.span = span
+
+
+class InitialCollision(LamaModelError):
+    """Two solids of the initial cell overlap: ``pairs`` lists (a, b, depth, box)."""
+
+    def __init__(self, message: str, span=None, pairs=()):
+        super().__init__(message, span)
+        self.pairs = tuple(pairs)
+
+
+@dataclass(frozen=True)
+class Support:
+    """How a part rests: its orientation before theta, height of its origin, the face under it."""
+
+    base_rotation: np.ndarray
+    height: float
+    face: Face
+    owner: str
+    relation: Relation
+
+
+def _support(world: World, spec: PlaceSpec) -> Support:
+    for rel in spec.such_that:
+        if rel.kind != "AGAINST":
+            continue
+        a, b = rel.args
+        if not (isinstance(a, Ref) and isinstance(b, Ref)):
+            continue
+        mine, theirs = (a, b) if a.path[0] == spec.part else (b, a) if b.path[0] == spec.part else (None, None)
+        if mine is None:
+            continue
+        try:
+            face = world.world_feature(theirs.path)
+        except LamaModelError as e:
+            raise e.located(theirs.span) from None
+        if not isinstance(face, Face) or face.normal[2] < 1.0 - 1e-9:
+            continue
+        part = world.parts[spec.part].part if spec.part in world.parts else None
+        from lama.geometry.parts import resolve
+
+        try:
+            local = resolve(part, mine.path[1:])
+        except LamaModelError as e:
+            raise e.located(mine.span) from None
+        feat = local.feature
+        top = float(face.center[2])
+        if isinstance(feat, Face):
+            rot = rotation_between(feat.normal, (0.0, 0.0, -1.0))
+            height = top - float((rot @ feat.center)[2])
+        elif isinstance(feat, CurvedSide):
+            rot = rotation_between(feat.axis, (1.0, 0.0, 0.0))
+            height = top + feat.radius - float((rot @ feat.frame.translation)[2])
+        else:
+            raise LamaModelError(f"expected a face or SIDE of {spec.part} to rest on {theirs}, found {mine}", mine.span)
+        return Support(rot, height, face, theirs.path[0], rel)
+    raise LamaModelError(
+        f"expected an AGAINST relation that puts a face or the SIDE of {spec.part} on an upward face "
+        "(such as [TABLE TOP]) among its SUCH-THAT relations",
+        spec.span,
+    )
+
+
+def _region(support: Support) -> Box:
+    f = support.face
+    if f.radius > 0:
+        hu = hv = f.radius / math.sqrt(2.0)
+    else:
+        # The face's extent along the world axes (the face frame's z is up).
+        r = f.frame.rotation
+        hu = abs(r[0, 0]) * f.half_extent[0] + abs(r[0, 1]) * f.half_extent[1]
+        hv = abs(r[1, 0]) * f.half_extent[0] + abs(r[1, 1]) * f.half_extent[1]
+    c = f.center
+    return Box((Interval(c[0] - hu, c[0] + hu), Interval(c[1] - hv, c[1] + hv)))
+
+
+def _order_limits(spec: PlaceSpec, world: World, region: Box, lo: np.ndarray, hi: np.ndarray) -> Box:
+    """Narrow the region of the part's origin by its order relations (III.4 (10)-(11))."""
+    xs = [region.intervals[0].lo, region.intervals[0].hi]
+    ys = [region.intervals[1].lo, region.intervals[1].hi]
+    lims = [xs, ys]
+    for rel in spec.such_that:
+        if rel.kind not in ORDER_RELATIONS and rel.kind not in WEAK_RELATIONS:
+            continue
+        a, b = rel.args
+        axis, sense = ORDER_RELATIONS.get(rel.kind) or WEAK_RELATIONS[rel.kind]
+        if axis > 1:
+            continue
+        strong = rel.kind in ORDER_RELATIONS
+        if a.path[0] == spec.part and b.path[0] != spec.part:
+            other = world.placed(b.path[0])
+            ob = other.part.bounds(other.pose)
+            if sense < 0:  # my max (strong) or my min (weak) <= their min
+                bound = ob[0][axis] - (hi[axis] if strong else lo[axis])
+                lims[axis][1] = min(lims[axis][1], bound)
+            else:
+                bound = ob[1][axis] - (lo[axis] if strong else hi[axis])
+                lims[axis][0] = max(lims[axis][0], bound)
+        elif b.path[0] == spec.part and a.path[0] != spec.part:
+            other = world.placed(a.path[0])
+            ob = other.part.bounds(other.pose)
+            if sense < 0:  # their max (strong) / min (weak) <= my min
+                bound = (ob[1][axis] if strong else ob[0][axis]) - lo[axis]
+                lims[axis][0] = max(lims[axis][0], bound)
+            else:
+                bound = (ob[0][axis] if strong else ob[1][axis]) - hi[axis]
+                lims[axis][1] = min(lims[axis][1], bound)
+    if xs[0] > xs[1] or ys[0] > ys[1]:
+        return None
+    return Box((Interval(xs[0], xs[1]), Interval(ys[0], ys[1])))
+
+
+def solve_placement(world: World, spec: PlaceSpec) -> tuple[Frame, dict]:
+    """The legal pose of ``spec.part`` nearest to NEAR, and a report of the search."""
+    support = _support(world, spec)
+    part = world.parts[spec.part].part
+    pieces = decompose(part).pieces
+    region = _region(support)
+    near = np.array(spec.near if spec.near is not None else support.face.center[:2], dtype=float)
+    others = [(n, p) for n, p in world.placed_all().items() if n != spec.part]
+    other_boxes = []
+    for name, placed in others:
+        for piece in decompose(placed.part).pieces:
+            b = piece.polyhedron.transformed(placed.pose).bounds()
+            other_boxes.append((name, b))
+    best = None
+    tried = 0
+    blocking: set[str] = set()
+    for k in range(ORIENTATION_STEPS):
+        theta = 2.0 * math.pi * k / ORIENTATION_STEPS
+        rot = rot_z(theta) @ support.base_rotation
+        frame = Frame(rot, (0.0, 0.0, support.height))
+        pts = np.vstack([frame.apply(p.polyhedron.vertices) for p in pieces])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        zlo, zhi = lo[2], hi[2]
+        obstacles = []
+        for name, b in other_boxes:
+            if b[1][2] <= zlo + OVERLAP_EPS or b[0][2] >= zhi - OVERLAP_EPS:
+                continue
+            obstacles.append((name, b))
+        narrowed = _order_limits(spec, world, region, lo, hi)
+        if narrowed is None:
+            continue
+        # FINDSPACE on the part's footprint box: positions of the footprint's centre.
+        half = (hi[:2] - lo[:2]) / 2.0
+        mid = (hi[:2] + lo[:2]) / 2.0
+        # Origin region narrowed -> footprint-centre region.
+        centre_region = Box(tuple(Interval(iv.lo + m - h, iv.hi + m + h) for iv, m, h in zip(narrowed.intervals, mid, half)))
+        centre_region = _intersect_box(centre_region, region)
+        if centre_region is None:
+            continue
+        obs_boxes = [Box((Interval(b[0][0], b[1][0]), Interval(b[0][1], b[1][1]))) for _, b in obstacles]
+        free = free_positions(centre_region, obs_boxes, tuple(half))
+        tried += 1
+        if free.is_empty:
+            blocking.update(n for n, _ in obstacles)
+            continue
+        point = np.array(free.nearest(tuple(near + mid)), dtype=float) - mid
+        dist = float(np.linalg.norm(point - near))
+        if best is None or dist < best[0] - 1e-12:
+            best = (dist, theta, point, frame)
+    if best is None:
+        raise NoPlacement(
+            f"no room for {spec.part} on {support.owner}: every orientation tried is blocked"
+            + (f" by {', '.join(sorted(blocking))}" if blocking else ""),
+            spec.part, support.owner, region, tuple(sorted(blocking)), spec.span,
+        )
+    dist, theta, point, frame = best
+    pose = Frame(frame.rotation, (point[0], point[1], support.height))
+    report = {"theta_rad": theta, "distance_to_near_m": dist, "orientations_tried": tried,
+              "support": support.owner}
+    return pose, report
+
+
+def _intersect_box(a: Box, b: Box) -> Box | None:
+    ivs = []
+    for x, y in zip(a.intervals, b.intervals):
+        lo, hi = max(x.lo, y.lo), min(x.hi, y.hi)
+        if lo > hi:
+            return None
+        ivs.append(Interval(lo, hi))
+    return Box(tuple(ivs))
+
+
+def build_world(cell: CellSpec, parts: dict[str, Part]) -> tuple[World, dict]:
+    """The world of the cell, placements solved; raises on collisions or no room."""
+    fixtures = {"TABLE": Placed(cell.table.part(), Frame.identity())}
+    if cell.vise is not None:
+        fixtures["VISE"] = Placed(cell.vise.part(), Frame.identity())
+    for ob in cell.obstacles:
+        fixtures[ob.name] = Placed(ob.part, ob.pose)
+    placed: dict[str, Placed] = {}
+    pending = []
+    for spec in cell.places:
+        if spec.pose is not None:
+            placed[spec.part] = Placed(parts[spec.part], spec.pose, spec.uncertainty)
+        else:
+            pending.append(spec)
+    world = World(cell.manipulator, cell.table, cell.vise, fixtures, placed)
+    reports = {}
+    for spec in pending:
+        # The part is present (at a provisional pose) so its features resolve.
+        world = replace(world, parts={**world.parts, spec.part: Placed(parts[spec.part], Frame.identity(), spec.uncertainty)})
+        try:
+            pose, report = solve_placement(world, spec)
+        except NoPlacement:
+            raise
+        world = world.moved(spec.part, pose)
+        for rel in spec.such_that:
+            verdict = evaluate(rel, world)
+            if not verdict.holds:
+                raise NoPlacement(
+                    f"the pose found for {spec.part} does not satisfy {rel}: {verdict.detail}",
+                    spec.part, report["support"], None, (), spec.span,
+                )
+        reports[spec.part] = report
+    _check_collisions(world, cell)
+    return world, reports
+
+
+def _check_collisions(world: World, cell: CellSpec) -> None:
+    solids = [Solid.from_part(p.part, p.pose, name=n) for n, p in world.placed_all().items()]
+    index = IntersectionIndex(solids)
+    hits = index.collisions()
+    if not hits:
+        return
+    spans = {s.part: s.span for s in cell.places}
+    spans.update({o.name: o.span for o in cell.obstacles})
+    first = hits[0]
+    a, b = first.solid_a, first.solid_b
+    lo, hi = first.box.lo, first.box.hi
+    size = np.asarray(hi) - np.asarray(lo)
+    raise InitialCollision(
+        f"expected the cell's solids not to overlap, found {a} ({first.label_a}) and {b} ({first.label_b}) "
+        f"overlapping by {first.depth:.4g} m, in a box of {size[0]:.4g} x {size[1]:.4g} x {size[2]:.4g} m "
+        f"at ({', '.join(f'{x:.4g}' for x in (np.asarray(lo) + np.asarray(hi)) / 2)})",
+        spans.get(b) or spans.get(a),
+        pairs=tuple((h.solid_a, h.solid_b, h.depth, (tuple(h.box.lo), tuple(h.box.hi))) for h in hits),
+    )

@@ -1,0 +1,100 @@
+"""Reading relations (LANGUAGE.md 5): S-expressions to :mod:`lama.constraints.relations`.
+
+Arguments may be written as feature paths ``[ROD BAR BACK]``, as a bare part
+name ``ROD``, as the thesis's ``([PISTON] TOP)`` or ``(PISTON TOP)`` (a path and
+then member or feature names), or as ``UP`` / ``DOWN``.  ``ALIGNED`` means
+``ALIGNED+`` and ``FACING`` means ``FACING+``.
+"""
+
+from __future__ import annotations
+
+from lama.constraints.relations import (
+    ALIASES, ALL_KINDS, LOGICAL, MOTION_RELATIONS, ORDER_RELATIONS, PAIR_RELATIONS, WEAK_RELATIONS,
+    Direction, Ref, Relation,
+)
+from lama.errors import LamaModelError
+from lama.read.sexpr import FeaturePath, Node, SList, Symbol, to_text
+from lama.read.values import scalar
+from lama.units import Dimension
+
+_ARITY = {k: 2 for k in PAIR_RELATIONS + tuple(ORDER_RELATIONS) + tuple(WEAK_RELATIONS)}
+_ARITY["BETWEEN"] = 3
+
+
+def is_relation(node: Node) -> bool:
+    return isinstance(node, SList) and node.head in ALL_KINDS
+
+
+def read_ref(node: Node) -> Ref | Direction:
+    if isinstance(node, FeaturePath):
+        return Ref(node.names, node.span)
+    if isinstance(node, Symbol):
+        if node.name in ("UP", "DOWN"):
+            return Direction(node.name, node.span)
+        return Ref((node.name,), node.span)
+    if isinstance(node, SList) and node.items and not is_relation(node):
+        names: list[str] = []
+        for i, item in enumerate(node.items):
+            if isinstance(item, FeaturePath) and i == 0:
+                names.extend(item.names)
+            elif isinstance(item, Symbol):
+                names.append(item.name)
+            else:
+                raise LamaModelError(f"expected a feature name, found {to_text(item)}", item.span)
+        return Ref(tuple(names), node.span)
+    raise LamaModelError(f"expected a feature path such as [ROD BAR TOP], found {to_text(node)}", getattr(node, "span", None))
+
+
+def read_relation(node: Node, unit: str) -> Relation:
+    """A relation form, checked for its shape (names are checked against the cell later)."""
+    if not isinstance(node, SList) or node.head is None:
+        raise LamaModelError(f"expected a relation (KIND arg ...), found {to_text(node)}", getattr(node, "span", None))
+    kind = ALIASES.get(node.head, node.head)
+    if node.head not in ALL_KINDS:
+        raise LamaModelError(
+            f"expected a relation ({', '.join(k for k in ALL_KINDS if k not in ALIASES)}), found {node.head}",
+            node.items[0].span,
+        )
+    args = node.items[1:]
+    if kind in LOGICAL:
+        if kind == "NOT" and len(args) != 1:
+            raise LamaModelError("expected (NOT relation)", node.span)
+        if not args:
+            raise LamaModelError(f"expected ({kind} relation ...)", node.span)
+        return Relation(kind, tuple(read_relation(a, unit) for a in args), span=node.span)
+    if kind == "PARTLY":
+        if len(args) not in (1, 2):
+            raise LamaModelError("expected (PARTLY (FITS-IN peg hole) [fraction])", node.span)
+        inner = read_relation(args[0], unit)
+        if inner.kind != "FITS-IN":
+            raise LamaModelError(f"expected PARTLY to modify FITS-IN (thesis III.5), found {inner.kind}", args[0].span)
+        value = None
+        if len(args) == 2:
+            value = scalar(args[1], Dimension.NUMBER, unit)
+            if not 0.0 < value < 1.0:
+                raise LamaModelError(f"expected a fraction strictly between 0 and 1, found {to_text(args[1])}", args[1].span)
+        return Relation(kind, (inner,), value=value, span=node.span)
+    if kind == "ALMOST":
+        if len(args) != 2:
+            raise LamaModelError("expected (ALMOST relation tolerance)", node.span)
+        inner = read_relation(args[0], unit)
+        allowed = ("ALIGNED+", "ALIGNED-", "FACING+", "FACING-", "OVERLAPS", "AGAINST", "CONTACT")
+        if inner.kind not in allowed:
+            raise LamaModelError(f"expected ALMOST to modify one of {', '.join(allowed)} (thesis III.5), found {inner.kind}", args[0].span)
+        dim = Dimension.ANGLE if inner.kind in ("ALIGNED+", "ALIGNED-", "FACING+", "FACING-") else Dimension.LENGTH
+        value = scalar(args[1], dim, unit)
+        if value < 0:
+            raise LamaModelError("expected a tolerance of at least 0", args[1].span)
+        return Relation(kind, (inner,), value=value, span=node.span)
+    if kind in MOTION_RELATIONS:
+        if len(args) not in (2, 3) or not isinstance(args[1], Symbol) or args[1].name not in ("X", "Y", "Z"):
+            raise LamaModelError(f"expected ({kind} object X|Y|Z [amount])", node.span)
+        dim = Dimension.LENGTH if kind == "FREE-TO-MOVE" else Dimension.ANGLE
+        value = scalar(args[2], dim, unit) if len(args) == 3 else None
+        return Relation(kind, (read_ref(args[0]),), value=value, axis=args[1].name, span=node.span)
+    want = _ARITY[kind]
+    if len(args) != want:
+        raise LamaModelError(f"expected {want} arguments to {kind}, found {len(args)}", node.span)
+    return Relation(kind, tuple(read_ref(a) for a in args), span=node.span)
+
+

@@ -1,0 +1,67 @@
+"""The world model: fixtures, hand, moves and attachments."""
+
+import numpy as np
+import pytest
+
+from lama.errors import LamaModelError
+from lama.geometry.frame import Frame
+from lama.read import load
+from lama.cli import example_path
+from lama.spatial.world import INCH, Manipulator, Placed, Table, Vise, World
+
+PARTS = load(example_path("piston", "parts.lama")).parts
+
+
+def _world():
+    fixtures = {"TABLE": Placed(Table().part(), Frame.identity())}
+    parts = {
+        "PISTON-PIN": Placed(PARTS["PISTON-PIN"], Frame.translation_only((0.1, 0.0, 0.01))),
+        "PISTON": Placed(PARTS["PISTON"], Frame.translation_only((0.2, 0.0, 0.3 * INCH))),
+    }
+    return World(Manipulator(), Table(), None, fixtures, parts)
+
+
+def test_table_top_is_z_zero_and_its_face_points_up():
+    w = _world()
+    top = w.world_feature(("TABLE", "TOP"))
+    assert top.center[2] == pytest.approx(0.0, abs=1e-15)
+    np.testing.assert_allclose(top.normal, [0, 0, 1], atol=1e-15)
+    assert top.half_extent == pytest.approx((12 * INCH, 12 * INCH))
+
+
+def test_moving_a_part_carries_what_is_attached_to_it():
+    w = _world().attach("PISTON", "PISTON-PIN")
+    w2 = w.moved("PISTON-PIN", Frame.translation_only((0.1, 0.05, 0.01)))
+    np.testing.assert_allclose(w2.parts["PISTON"].pose.translation, [0.2, 0.05, 0.3 * INCH], atol=1e-15)
+    # The original world is unchanged: moves return a new value.
+    np.testing.assert_allclose(w.parts["PISTON"].pose.translation, [0.2, 0.0, 0.3 * INCH], atol=1e-15)
+    w3 = w.attach("PISTON", None).moved("PISTON-PIN", Frame.translation_only((0.0, 0.0, 0.01)))
+    np.testing.assert_allclose(w3.parts["PISTON"].pose.translation, [0.2, 0.0, 0.3 * INCH], atol=1e-15)
+
+
+def test_attachment_cycles_and_unknown_names_are_rejected():
+    w = _world().attach("PISTON", "PISTON-PIN")
+    with pytest.raises(LamaModelError, match="carried"):
+        w.attach("PISTON-PIN", "PISTON")
+    with pytest.raises(LamaModelError, match="parts: PISTON-PIN, PISTON"):
+        w.placed("NOSUCH")
+
+
+def test_hand_fingers_open_along_x_and_hand_frame_is_at_the_fingertips():
+    hand = Manipulator().hand(opening=1.0 * INCH)
+    b = hand.bounds()
+    # Fingers' inner faces 1.0 in apart, each finger 0.25 in thick: outer x = +-0.75 in... wrist wider.
+    f1 = hand.object("FINGER-1").polyhedron().bounds()
+    f2 = hand.object("FINGER-2").polyhedron().bounds()
+    assert f2[0][0] - f1[1][0] == pytest.approx(1.0 * INCH)
+    assert b[0][2] == pytest.approx(0.0)  # fingertips at the hand frame
+    assert b[1][2] == pytest.approx((0.75 + 0.8) * INCH)
+    with pytest.raises(LamaModelError, match="opening"):
+        Manipulator().hand(opening=2.0 * INCH)
+
+
+def test_vise_jaws_are_apart_by_the_opening():
+    v = Vise(opening=0.5 * INCH).part()
+    a = v.object("FIXED-JAW").polyhedron().bounds()
+    b = v.object("MOVING-JAW").polyhedron().bounds()
+    assert b[0][1] - a[1][1] == pytest.approx(0.5 * INCH)
