@@ -180,6 +180,7 @@ def _solve_rotation(equal, perp, axisymmetric: bool) -> tuple[np.ndarray, list[s
         delta = math.acos(max(-1.0, min(1.0, -C / rho)))
         candidates.extend([base + delta, base - delta])
     if not constrained:
+        _check_rotation(r0, equal, perp)
         if not axisymmetric:
             free.append(f"rotation about {_fmt(v0)}")
         return r0, free

@@ -135,31 +135,29 @@ class Part:
         return sum(-o.primitive.true_volume() if o.negative else o.primitive.true_volume() for o in self.objects)
 
     def _simple_csg(self) -> bool:
-        """True when positives are pairwise disjoint and each negative lies
-        inside exactly one positive and meets no other negative."""
-        pos = [(o, o.polyhedron()) for o in self.objects if not o.negative]
-        neg = [(o, o.polyhedron()) for o in self.objects if o.negative]
-        for i in range(len(pos)):
-            for j in range(i + 1, len(pos)):
-                if not pos[i][1].intersect(pos[j][1]).is_empty:
-                    return False
-        for i in range(len(neg)):
-            for j in range(i + 1, len(neg)):
-                if not neg[i][1].intersect(neg[j][1]).is_empty:
-                    return False
-        for o, n in neg:
-            hosts = [p for _, p in pos if not p.intersect(n).is_empty]
+        """True when the true solids' volumes simply add up: positives pairwise
+        disjoint and each negative inside one positive, meeting no other
+        negative and no other positive.
+
+        Decided on outer and inner polyhedral bounds of the true solids (a
+        cylinder's circumscribed n-gon contains it, its inscribed n-gon lies in
+        it), so the answer is never wrong, only sometimes "not simple".
+        """
+        outer = [(o, _outer(o)) for o in self.objects]
+        pos = [(o, s) for o, s in outer if not o.negative]
+        neg = [(o, s) for o, s in outer if o.negative]
+        for group in (pos, neg):
+            for i in range(len(group)):
+                for j in range(i + 1, len(group)):
+                    if not group[i][1].intersect(group[j][1]).is_empty:
+                        return False
+        for _, hole in neg:
+            hosts = [(o, p) for o, p in pos if not p.intersect(hole).is_empty]
             if len(hosts) != 1:
                 return False
-            # Inside: every vertex of the hole's true bounds within the host.
-            if not np.all(hosts[0].contains(n.vertices, tol=1e-12)):
+            host_inner = hosts[0][0].polyhedron()
+            if not np.all(host_inner.contains(hole.vertices, tol=1e-12)):
                 return False
-        for o, p in pos:
-            if isinstance(o.primitive, Cylinder):
-                # A hole crossing a cylinder's curved surface changes the sliver.
-                for _, hn in neg:
-                    if not p.intersect(hn).is_empty and not np.all(p.contains(hn.vertices, tol=1e-12)):
-                        return False
         return True
 
     def bounds(self, pose: Frame | None = None) -> np.ndarray:
@@ -185,6 +183,15 @@ class Part:
             lo = np.minimum(lo, pts.min(axis=0))
             hi = np.maximum(hi, pts.max(axis=0))
         return np.vstack([lo, hi])
+
+
+def _outer(o: PartObject) -> ConvexPolyhedron:
+    """A polyhedron containing the object's true solid (in the part's frame)."""
+    prim = o.primitive
+    if isinstance(prim, Cylinder) and not prim.negative:
+        circumscribed = Cylinder(prim.radius, prim.length, prim.sides, negative=True)
+        return circumscribed.polyhedron.transformed(o.frame)
+    return o.polyhedron()
 
 
 @dataclass(frozen=True)

@@ -420,7 +420,10 @@ def _check_new_link(b: _Builder, child: str, parent: str, node: SList) -> None:
         earlier = b.links[child].span if child in b.links else b.symbolic[child][0][1].span
         raise _err(f"expected {child} to be linked once, found a second link (the first is at {earlier})", node.items[1])
     if child in b.member_of:
-        raise _err(f"expected {child} to be linked before it became a member of the part {b.member_of[child]}", node.items[1])
+        owner = b.member_of[child]
+        # A part's root may be LINKed later: that places the part in an enclosing one.
+        if owner not in b.parts or b.parts[owner].root != child or owner in b.member_of:
+            raise _err(f"expected {child} to be linked before it became a member of the part {owner}", node.items[1])
     # A cycle: the parent already hangs from the child.
     name = parent
     while True:
