@@ -88,7 +88,7 @@ def cell_summary(world, reports: dict, unit: str) -> dict:
 
 
 def _fmt(x: float) -> str:
-    return f"{x:.6g}"
+    return f"{x + 0.0:.6g}" if abs(x) > 1e-12 else "0"
 
 
 def format_summary(summary: dict) -> str:

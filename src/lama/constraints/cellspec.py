@@ -44,4 +44,5 @@ class CellSpec:
     vise: Vise | None
     obstacles: tuple[ObstacleSpec, ...]
     places: tuple[PlaceSpec, ...]
+    unit: str = "INCH"  # the file's length unit, for messages
     span: SourceSpan | None = field(default=None, compare=False)

@@ -45,6 +45,7 @@ from lama.spatial.findspace import free_positions
 from lama.spatial.intersection import IntersectionIndex, Solid
 from lama.spatial.world import Placed, World
 from lama.tolerances import OVERLAP_EPS
+from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION
 
 #: Orientations about the vertical tried for a part placed by SUCH-THAT.
 ORIENTATION_STEPS = 72
@@ -289,12 +290,14 @@ def _check_collisions(world: World, cell: CellSpec) -> None:
     spans.update({o.name: o.span for o in cell.obstacles})
     first = hits[0]
     a, b = first.solid_a, first.solid_b
-    lo, hi = first.box.lo, first.box.hi
-    size = np.asarray(hi) - np.asarray(lo)
+    k = 1.0 / LENGTH_UNITS[cell.unit]
+    u = UNIT_ABBREVIATION[cell.unit]
+    lo, hi = np.asarray(first.box.lo) * k, np.asarray(first.box.hi) * k
+    size = hi - lo
     raise InitialCollision(
         f"expected the cell's solids not to overlap, found {a} ({first.label_a}) and {b} ({first.label_b}) "
-        f"overlapping by {first.depth:.4g} m, in a box of {size[0]:.4g} x {size[1]:.4g} x {size[2]:.4g} m "
-        f"at ({', '.join(f'{x:.4g}' for x in (np.asarray(lo) + np.asarray(hi)) / 2)})",
+        f"overlapping by {first.depth * k:.4g} {u}, in a box of {size[0]:.4g} x {size[1]:.4g} x {size[2]:.4g} {u} "
+        f"at ({' '.join(f'{x:.4g}' for x in (lo + hi) / 2)}) {u}",
         spans.get(b) or spans.get(a),
         pairs=tuple((h.solid_a, h.solid_b, h.depth, (tuple(h.box.lo), tuple(h.box.hi))) for h in hits),
     )

@@ -17,6 +17,7 @@ error.  With ``fine=False`` the pieces are exactly the part's polyhedral model.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 from lama.geometry.convex import ConvexPolyhedron
@@ -52,8 +53,29 @@ class Decomposition:
         return sum(p.volume() for p in self.pieces)
 
 
+# id(part) -> (a weak reference to the part, {(fine, sagitta): Decomposition}).
+_CACHE: dict[int, tuple[weakref.ref, dict]] = {}
+
+
 def decompose(part: Part, fine: bool = True, sagitta: float = CYLINDER_SAGITTA) -> Decomposition:
-    """The part's solid as disjoint convex pieces (see the module docstring)."""
+    """The part's solid as disjoint convex pieces (see the module docstring).
+
+    Parts are immutable, so the result is remembered for as long as the part
+    lives (the pieces are immutable values too).
+    """
+    entry = _CACHE.get(id(part))
+    if entry is None or entry[0]() is not part:
+        key_id = id(part)
+        entry = (weakref.ref(part, lambda _ref: _CACHE.pop(key_id, None)), {})
+        _CACHE[key_id] = entry
+    per_part = entry[1]
+    key = (fine, sagitta)
+    if key not in per_part:
+        per_part[key] = _decompose(part, fine, sagitta)
+    return per_part[key]
+
+
+def _decompose(part: Part, fine: bool, sagitta: float) -> Decomposition:
     error = 0.0
     positives: list[tuple[str, ConvexPolyhedron]] = []
     for o in part.objects:

@@ -321,6 +321,7 @@ class _Builder:
                 vise=self.cell.get("vise"),
                 obstacles=tuple(self.cell.get("obstacles", [])),
                 places=tuple(self.cell.get("places", [])),
+                unit=self.main_unit or "INCH",
             )
         return Model(
             parts=MappingProxyType(dict(self.parts)),

@@ -1,0 +1,171 @@
+"""Building the world from a cell: PLACE by pose and PLACE ... SUCH-THAT (FINDSPACE).
+
+The checks are independent of the solver: relations are re-evaluated, collisions
+are re-checked with raw coal on the parts' convex pieces, and nearness is
+checked against a grid search over the same legal regions.
+"""
+
+import math
+
+import coal
+import numpy as np
+import pytest
+
+from lama.cli import example_path
+from lama.constraints.evaluate import evaluate
+from lama.constraints.placement import ORIENTATION_STEPS, InitialCollision, NoPlacement, build_world
+from lama.geometry.decompose import decompose
+from lama.geometry.frame import Frame, rot_z
+from lama.read import load, loads
+from lama.spatial.world import INCH
+from lama.tolerances import OVERLAP_EPS
+
+
+def world_of(path):
+    model = load(path)
+    return model, *build_world(model.cell, dict(model.parts))
+
+
+def coal_convex(poly):
+    """A convex polyhedron as a raw coal.Convex (its own faces, fanned)."""
+    points = coal.StdVec_Vec3s()
+    points.extend(list(np.ascontiguousarray(poly.vertices, dtype=float)))
+    tris = coal.StdVec_Triangle()
+    for f in poly.faces:  # a zig-zag strip: coal limits a vertex's neighbours
+        left, right = 0, len(f) - 1
+        while right - left >= 2:
+            tris.append(coal.Triangle(f[left], f[left + 1], f[right]))
+            left += 1
+            if right - left >= 2:
+                tris.append(coal.Triangle(f[left], f[right - 1], f[right]))
+                right -= 1
+    return coal.Convex(points, tris)
+
+
+def raw_collisions(world):
+    """Every pair of solids whose convex pieces coal finds overlapping beyond OVERLAP_EPS."""
+    shapes = {}
+    for name, placed in world.placed_all().items():
+        shapes[name] = [coal_convex(p.polyhedron.transformed(placed.pose)) for p in decompose(placed.part).pieces]
+    names = list(shapes)
+    hits = []
+    req = coal.DistanceRequest()
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            for sa in shapes[a]:
+                for sb in shapes[b]:
+                    res = coal.DistanceResult()
+                    d = coal.distance(sa, coal.Transform3s(), sb, coal.Transform3s(), req, res)
+                    if d < -OVERLAP_EPS:
+                        hits.append((a, b, d))
+    return hits
+
+
+def test_piston_cell_resolves_every_part_and_is_free_of_collision():
+    model, world, reports = world_of(example_path("piston", "cell.lama"))
+    assert set(world.parts) == {"ROD", "PISTON-PIN", "PISTON"}
+    assert set(reports) == {"PISTON-PIN", "PISTON"}
+    for spec in model.cell.places:
+        for rel in spec.such_that:
+            assert evaluate(rel, world).holds, rel
+    # The pin lies on its side: its axis horizontal, its centre a radius up.
+    pin = world.parts["PISTON-PIN"].pose
+    assert abs(pin.axis(2)[2]) < 1e-12
+    assert pin.translation[2] == pytest.approx(0.0805 * INCH, abs=1e-12)
+    assert raw_collisions(world) == []
+
+
+def test_cluttered_cell_placement_is_legal_free_and_nearest():
+    path = example_path("clutter", "cell.lama")
+    model, world, reports = world_of(path)
+    assert len(model.cell.obstacles) >= 20
+    spec = model.cell.places[0]
+    for rel in spec.such_that:
+        assert evaluate(rel, world).holds
+    assert raw_collisions(world) == []
+    placed = world.parts["BRACKET"]
+    near = np.array(spec.near)
+    found = np.linalg.norm(placed.pose.translation[:2] - near)
+    # NEAR itself is blocked, so the answer is a real search result.
+    assert found > 0.005
+    # Grid search over the same legal regions (footprint box against the
+    # obstacles' piece boxes in the part's height band), every orientation tried.
+    part = placed.part
+    pieces = decompose(part).pieces
+    obstacles = []
+    for name, p in world.placed_all().items():
+        if name == "BRACKET":
+            continue
+        for piece in decompose(p.part).pieces:
+            obstacles.append(piece.polyhedron.transformed(p.pose).bounds())
+    obstacles = np.array(obstacles)
+    step = 0.002
+    r = found - 2 * step
+    gx, gy = np.meshgrid(np.arange(-r, r + step, step), np.arange(-r, r + step, step))
+    pts = np.column_stack([gx.ravel(), gy.ravel()])
+    pts = pts[np.linalg.norm(pts, axis=1) < r] + near
+    half_table = 6 * INCH
+    for k in range(ORIENTATION_STEPS):
+        frame = Frame(rot_z(2 * math.pi * k / ORIENTATION_STEPS), (0, 0, 0.2 * INCH))
+        v = np.vstack([frame.apply(p.polyhedron.vertices) for p in pieces])
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        band = obstacles[(obstacles[:, 1, 2] > lo[2] + OVERLAP_EPS) & (obstacles[:, 0, 2] < hi[2] - OVERLAP_EPS)]
+        plo = pts[:, None, :] + lo[:2]
+        phi = pts[:, None, :] + hi[:2]
+        overlap = np.all((plo < band[None, :, 1, :2] - OVERLAP_EPS) & (phi > band[None, :, 0, :2] + OVERLAP_EPS), axis=2)
+        inside = np.all((pts + lo[:2] >= -half_table) & (pts + hi[:2] <= half_table), axis=1)
+        free = inside & ~overlap.any(axis=1)
+        assert not free.any(), f"a legal spot nearer NEAR than the answer at orientation {k}: {pts[free][0]}"
+
+
+def test_two_parts_placed_in_each_other_are_rejected_with_both_names(tmp_path):
+    parts = example_path("piston", "parts.lama")
+    f = tmp_path / "bad.lama"
+    f.write_text(
+        f'(INCLUDE "{parts}")\n(TABLE (X 24) (Y 24))\n'
+        "(PLACE ROD (AT 6.0 4.0 0.1) (ANGLES 0 PI/2 0))\n"
+        "(PLACE PISTON-PIN (AT 6.1 4.0 0.1) (ANGLES 0 PI/2 0))\n"
+    )
+    model = load(f)
+    with pytest.raises(InitialCollision) as e:
+        build_world(model.cell, dict(model.parts))
+    msg = e.value.message
+    assert "ROD" in msg and "PISTON-PIN" in msg and "overlapping by" in msg
+    assert e.value.span.line == 4
+    assert e.value.pairs and {e.value.pairs[0][0], e.value.pairs[0][1]} == {"ROD", "PISTON-PIN"}
+
+
+def test_pin_resting_in_the_piston_pin_hole_is_not_a_collision(tmp_path):
+    parts = example_path("piston", "parts.lama")
+    f = tmp_path / "ok.lama"
+    f.write_text(
+        f'(INCLUDE "{parts}")\n(TABLE (X 24) (Y 24))\n'
+        "(PLACE PISTON (AT 0 0 0.3))\n"
+        "(PLACE PISTON-PIN (AT 0 0 0.3) (ANGLES 0 PI/2 0))\n"
+    )
+    model = load(f)
+    world, _ = build_world(model.cell, dict(model.parts))
+    assert raw_collisions(world) == []
+
+
+def test_no_room_carries_its_evidence():
+    text = """(OBJECT (TYPE RECT) (X 5) (Y 5) (Z 1) (NAME SLAB)) (PART BIG SLAB)
+(TABLE (X 6) (Y 6))
+(OBSTACLE POST (TYPE RECT) (X 1) (Y 1) (Z 2) (AT 0 0 1))
+(PLACE BIG SUCH-THAT (AGAINST [BIG BOTTOM] [TABLE TOP]))"""
+    model = loads(text, "room.lama")
+    with pytest.raises(NoPlacement) as e:
+        build_world(model.cell, dict(model.parts))
+    assert e.value.support == "TABLE" and "POST" in e.value.obstacles
+
+
+def test_order_relations_narrow_the_region():
+    text = """(OBJECT (TYPE RECT) (X 1) (Y 1) (Z 1) (NAME CUBE)) (PART BLOCK CUBE)
+(TABLE (X 12) (Y 12))
+(OBSTACLE WALL (TYPE RECT) (X 1) (Y 4) (Z 2) (AT 2 0 1))
+(PLACE BLOCK SUCH-THAT (AGAINST [BLOCK BOTTOM] [TABLE TOP]) (RIGHT-OF [BLOCK] [WALL]) (NEAR 0 0))"""
+    model = loads(text, "order.lama")
+    world, _ = build_world(model.cell, dict(model.parts))
+    x = world.parts["BLOCK"].pose.translation[0]
+    # Right of the wall (x >= 2.5 in) with the block's half width 0.5 in: x = 3.0 in.
+    assert x == pytest.approx(3.0 * INCH, abs=1e-9)

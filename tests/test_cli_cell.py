@@ -1,0 +1,59 @@
+"""The command line on work cells: check --json resolves the cell; query answers."""
+
+import json
+
+import pytest
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def lama(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "lama.cli", *args], cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+def test_check_cell_json_resolves_every_part():
+    r = lama("check", "examples/piston/cell.lama", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    parts = doc["cell"]["parts"]
+    assert set(parts) == {"ROD", "PISTON-PIN", "PISTON"}
+    assert parts["ROD"]["offset"] == pytest.approx([6.0, 4.0, 0.1], abs=1e-12)
+    assert parts["PISTON-PIN"]["solved"]["support"] == "TABLE"
+    assert abs(parts["PISTON-PIN"]["offset"][2] - 0.0805) < 1e-9
+    assert parts["ROD"]["uncertainty"]["position"] == 0.02
+    assert set(doc["cell"]["fixtures"]) == {"TABLE", "VISE"}
+
+
+def test_query_prints_whether_it_holds_and_the_residual():
+    r = lama("query", "examples/piston/cell.lama", "(AGAINST [ROD BAR RIGHT] [TABLE TOP])")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("holds:") and "residual 0 in" in r.stdout
+    r = lama("query", "examples/piston/cell.lama", "(AGAINST [ROD BAR BACK] [TABLE TOP])", "--json")
+    assert r.returncode == 1
+    doc = json.loads(r.stdout)
+    assert doc["holds"] is False and abs(doc["angle_rad"] - 1.5707963267948966) < 1e-9
+    # The bar's back face is 0.1 in off the table plane... its centre is 0.1 in up.
+    assert abs(doc["residual"] - 0.1) < 1e-9
+
+
+def test_query_errors_point_at_the_relation():
+    r = lama("query", "examples/piston/cell.lama", "(AGAINST [ROD NOSUCH] [TABLE TOP])")
+    assert r.returncode == 2
+    assert r.stderr.startswith("<query>:1:10:") and "Traceback" not in r.stderr
+    r = lama("query", "examples/piston/cell.lama", "(AGAINST [ROD BAR TOP]")
+    assert r.returncode == 2 and r.stderr.startswith("<query>:1:1:")
+
+
+def test_cell_with_parts_in_each_other_exits_2_naming_both(tmp_path):
+    f = tmp_path / "bad.lama"
+    f.write_text(
+        f'(INCLUDE "{ROOT / "examples/piston/parts.lama"}")\n(TABLE (X 24) (Y 24))\n'
+        "(PLACE ROD (AT 6.0 4.0 0.1) (ANGLES 0 PI/2 0))\n"
+        "(PLACE PISTON-PIN (AT 6.1 4.0 0.1) (ANGLES 0 PI/2 0))\n"
+    )
+    r = lama("check", str(f))
+    assert r.returncode == 2
+    assert r.stderr.startswith(f"{f}:4:1:") and "ROD" in r.stderr and "PISTON-PIN" in r.stderr
