@@ -115,14 +115,16 @@ class PoseRange:
             return False
         return _near_set(self.positions, p, length_tol)
 
-    def sample(self, rng: np.random.Generator) -> Frame:
-        """A pose drawn from the range (uniform over its boxes' volumes, then angles)."""
-        boxes = [b for b in self.positions.boxes]
+    def sample(self, rng: np.random.Generator, bound: float = UNIVERSE_HALF) -> Frame:
+        """A pose drawn from the range (uniform over its boxes' volumes, then
+        angles), its base coordinates kept within ``bound`` of the base origin."""
+        clip = BoxSet.from_box(Box.from_bounds([-bound] * 3, [bound] * 3))
+        boxes = [b for b in self.positions.intersection(clip).boxes]
+        if not boxes:
+            raise LamaModelError(f"the range has no pose within {bound} m of its base")
         weights = np.array([max(float(np.prod(np.maximum(b.widths, 1e-12))), 1e-300) for b in boxes])
         b = boxes[rng.choice(len(boxes), p=weights / weights.sum())]
-        lo = np.maximum(b.lo, -UNIVERSE_HALF)
-        hi = np.minimum(b.hi, UNIVERSE_HALF)
-        p = lo + rng.random(3) * (hi - lo)
+        p = b.lo + rng.random(3) * (b.hi - b.lo)
         if self.free:
             rot = _random_rotation(rng)
             return self.base @ Frame(rot, p, check=False) @ self.local
@@ -157,11 +159,11 @@ class RangeSet:
                     out.append(c)
         return RangeSet(tuple(out))
 
-    def sample(self, rng: np.random.Generator) -> Frame:
+    def sample(self, rng: np.random.Generator, bound: float = UNIVERSE_HALF) -> Frame:
         live = [r for r in self.ranges if not r.is_empty]
         if not live:
             raise LamaModelError("the range is empty: there is no pose to draw")
-        return live[rng.integers(len(live))].sample(rng)
+        return live[rng.integers(len(live))].sample(rng, bound)
 
 
 # --- compiling relations ---------------------------------------------------------------
@@ -181,8 +183,7 @@ def compile_relation(relation: Relation, world: World, obj: str) -> RangeSet:
             out = out.union(compile_relation(a, world, obj))
         return out
     if kind == "NOT":
-        inner = compile_relation(relation.args[0], world, obj)
-        return _complement(inner, relation)
+        return _negated(relation.args[0], world, obj, relation)
     if kind == "ALMOST":
         inner = compile_relation(relation.args[0], world, obj)
         return RangeSet(tuple(_almost(r, relation) for r in inner.ranges))
@@ -332,20 +333,29 @@ def _bounding_radius(world: World, obj: str) -> float:
     return float(np.linalg.norm(np.maximum(np.abs(b[0]), np.abs(b[1]))))
 
 
-def _order(rel: Relation, world: World, obj: str) -> PoseRange:
+def _order(rel: Relation, world: World, obj: str, outer: bool = False) -> PoseRange:
+    """An order relation as a box of the object's origin.
+
+    ``outer=False``: every origin in the box satisfies the relation whatever the
+    orientation (inner, sound).  ``outer=True``: every origin of a satisfying
+    pose is in the box (outer), whose complement is then sound for NOT.
+    """
     a, b = rel.args
     axis, sense = ORDER_RELATIONS.get(rel.kind) or WEAK_RELATIONS[rel.kind]
-    rho = _bounding_radius(world, obj)
+    rho = _bounding_radius(world, obj) * (-1.0 if outer else 1.0)
     lo = np.full(3, -UNIVERSE_HALF)
     hi = np.full(3, UNIVERSE_HALF)
     strong = rel.kind in ORDER_RELATIONS
+    # My extent along the axis lies within rho of my origin, whatever the
+    # orientation, so bounding the origin by rho beyond the other's extreme is
+    # sound for the strong and the weak relation alike.
     if a.path[0] == obj:
         other = world.placed(b.path[0])
         ob = other.part.bounds(other.pose)
-        if sense < 0:  # my max (strong) or min (weak) <= their min
-            hi[axis] = ob[0][axis] - (rho if strong else -rho)
-        else:
-            lo[axis] = ob[1][axis] + (rho if strong else -rho)
+        if sense < 0:  # my max (strong) or my min (weak) <= their min
+            hi[axis] = ob[0][axis] - rho
+        else:  # my min (strong) or my max (weak) >= their max
+            lo[axis] = ob[1][axis] + rho
     elif b.path[0] == obj:
         other = world.placed(a.path[0])
         ob = other.part.bounds(other.pose)
@@ -355,9 +365,6 @@ def _order(rel: Relation, world: World, obj: str) -> PoseRange:
             hi[axis] = (ob[0][axis] if strong else ob[1][axis]) - rho
     else:
         raise LamaModelError(f"expected {rel} to involve {obj}", rel.span)
-    if not strong:
-        # WEAK: compare same-side extremes; rho on the far side is not needed.
-        pass
     positions = BoxSet.from_box(Box.from_bounds(lo, hi)) if np.all(lo <= hi) else BoxSet.empty(3)
     return PoseRange(obj, Frame.identity(), Frame.identity(), positions, IntervalSet(), free=True, relation=str(rel))
 
@@ -395,15 +402,25 @@ def _almost(r: PoseRange, rel: Relation) -> PoseRange:
     return PoseRange(r.obj, r.base, r.local, grown, r.angles, r.free, r.tilt, str(rel))
 
 
-def _complement(inner: RangeSet, rel: Relation) -> RangeSet:
-    if len(inner.ranges) != 1 or not inner.ranges[0].free:
-        raise LamaModelError(
-            f"{rel}: NOT compiles to a range only for a relation on the position alone (an order relation); "
-            "check it on a state with lama query",
-            rel.span,
-        )
-    r = inner.ranges[0]
-    return RangeSet((PoseRange(r.obj, r.base, r.local, r.positions.complement(UNIVERSE), r.angles, True, 0.0, str(rel)),))
+def _negated(inner: Relation, world: World, obj: str, rel: Relation) -> RangeSet:
+    """NOT pushed down by De Morgan to order relations, whose outer ranges it
+    complements within :data:`UNIVERSE` (the complement of an inner range would
+    not be sound)."""
+    kind = inner.kind
+    if kind == "NOT":
+        return compile_relation(inner.args[0], world, obj)
+    if kind in ("AND", "OR"):
+        flipped = Relation("OR" if kind == "AND" else "AND",
+                           tuple(Relation("NOT", (a,), span=a.span) for a in inner.args), span=inner.span)
+        return compile_relation(flipped, world, obj)
+    if kind in ORDER_RELATIONS or kind in WEAK_RELATIONS:
+        r = _order(inner, world, obj, outer=True)
+        return RangeSet((PoseRange(r.obj, r.base, r.local, r.positions.complement(UNIVERSE), r.angles, True, 0.0, str(rel)),))
+    raise LamaModelError(
+        f"{rel}: NOT compiles to a range only over order relations (LEFT-OF ... WEAK-BEHIND) and their "
+        "AND / OR; check it on a state with lama query",
+        rel.span,
+    )
 
 
 # --- AND: intersecting two ranges --------------------------------------------------------
