@@ -88,34 +88,88 @@ def test_cluttered_cell_placement_is_legal_free_and_nearest():
     found = np.linalg.norm(placed.pose.translation[:2] - near)
     # NEAR itself is blocked, so the answer is a real search result.
     assert found > 0.005
-    # Grid search over the same legal regions (footprint box against the
-    # obstacles' piece boxes in the part's height band), every orientation tried.
-    part = placed.part
-    pieces = decompose(part).pieces
-    obstacles = []
-    for name, p in world.placed_all().items():
-        if name == "BRACKET":
+    # Grid search with an independent exact test (separating axes on the
+    # footprints): no legal spot is nearer NEAR, at any orientation tried.
+    assert not _nearer_legal_spot(world, "BRACKET", near, found, step=0.002)
+
+
+def _footprints(world, name):
+    out = []
+    for n, p in world.placed_all().items():
+        if n == name:
             continue
         for piece in decompose(p.part).pieces:
-            obstacles.append(piece.polyhedron.transformed(p.pose).bounds())
-    obstacles = np.array(obstacles)
-    step = 0.002
+            v = p.pose.apply(piece.polyhedron.vertices)
+            out.append((v[:, 2].min(), v[:, 2].max(), _hull(v[:, :2])))
+    return out
+
+
+def _hull(points):
+    from scipy.spatial import ConvexHull
+
+    return points[ConvexHull(points).vertices]
+
+
+def _separated(a, b):
+    """Separating-axis test for two convex polygons: apart or touching within OVERLAP_EPS."""
+    for poly in (a, b):
+        edges = np.roll(poly, -1, axis=0) - poly
+        normals = np.column_stack([edges[:, 1], -edges[:, 0]])
+        normals /= np.linalg.norm(normals, axis=1)[:, None]
+        pa, pb = a @ normals.T, b @ normals.T
+        gap = np.maximum(pb.min(axis=0) - pa.max(axis=0), pa.min(axis=0) - pb.max(axis=0))
+        if np.any(gap >= -OVERLAP_EPS):
+            return True
+    return False
+
+
+def _nearer_legal_spot(world, name, near, found, step):
+    placed = world.parts[name]
+    pieces = decompose(placed.part).pieces
+    z = placed.pose.translation[2]
+    base = Frame(rot_z(0.0), (0, 0, 0)).rotation
+    obstacles = _footprints(world, name)
+    table = world.fixtures["TABLE"].part.bounds()
     r = found - 2 * step
+    if r <= 0:
+        return None
     gx, gy = np.meshgrid(np.arange(-r, r + step, step), np.arange(-r, r + step, step))
     pts = np.column_stack([gx.ravel(), gy.ravel()])
     pts = pts[np.linalg.norm(pts, axis=1) < r] + near
-    half_table = 6 * INCH
+    tilt = placed.pose.rotation
+    # The resting orientation without its turn about z (theta = 0).
+    _, _, az = placed.pose.angles()
+    rest = rot_z(-az) @ tilt
     for k in range(ORIENTATION_STEPS):
-        frame = Frame(rot_z(2 * math.pi * k / ORIENTATION_STEPS), (0, 0, 0.2 * INCH))
+        frame = Frame(rot_z(2 * math.pi * k / ORIENTATION_STEPS) @ rest, (0, 0, z))
         v = np.vstack([frame.apply(p.polyhedron.vertices) for p in pieces])
+        fp = _hull(v[:, :2])
         lo, hi = v.min(axis=0), v.max(axis=0)
-        band = obstacles[(obstacles[:, 1, 2] > lo[2] + OVERLAP_EPS) & (obstacles[:, 0, 2] < hi[2] - OVERLAP_EPS)]
-        plo = pts[:, None, :] + lo[:2]
-        phi = pts[:, None, :] + hi[:2]
-        overlap = np.all((plo < band[None, :, 1, :2] - OVERLAP_EPS) & (phi > band[None, :, 0, :2] + OVERLAP_EPS), axis=2)
-        inside = np.all((pts + lo[:2] >= -half_table) & (pts + hi[:2] <= half_table), axis=1)
-        free = inside & ~overlap.any(axis=1)
-        assert not free.any(), f"a legal spot nearer NEAR than the answer at orientation {k}: {pts[free][0]}"
+        band = [o for o in obstacles if o[1] > lo[2] + OVERLAP_EPS and o[0] < hi[2] - OVERLAP_EPS]
+        for p in pts:
+            if np.any(p + fp.min(axis=0) < table[0][:2]) or np.any(p + fp.max(axis=0) > table[1][:2]):
+                continue
+            moved = fp + p
+            if all(_separated(moved, o[2]) for o in band if np.all(o[2].min(axis=0) < moved.max(axis=0)) and np.all(moved.min(axis=0) < o[2].max(axis=0))):
+                return (k, p)
+    _ = base
+    return None
+
+
+def test_a_long_part_fits_only_turned_fig_3_6():
+    """Thesis fig. 3.6: the box FINDSPACE of III.3.2 cannot find this; LAMA does."""
+    text = """(OBJECT (TYPE RECT) (X 4) (Y 0.4) (Z 0.4) (NAME ROD-BODY)) (PART LONG ROD-BODY)
+(TABLE (X 3.4) (Y 3.4))
+(OBSTACLE NW (TYPE RECT) (X 1) (Y 1) (Z 1) (AT -1.2 1.2 0.5))
+(OBSTACLE SE (TYPE RECT) (X 1) (Y 1) (Z 1) (AT 1.2 -1.2 0.5))
+(PLACE LONG SUCH-THAT (AGAINST [LONG BOTTOM] [TABLE TOP]) (NEAR 0 0))"""
+    model = loads(text, "fig36.lama")
+    world, reports = build_world(model.cell, dict(model.parts))
+    theta = reports["LONG"]["theta_rad"]
+    # Longer than the table's side (3.4 in): it fits only along the free diagonal.
+    assert math.cos(theta) * math.sin(theta) > 0.4  # near 45 (or 225) degrees
+    assert raw_collisions(world) == []
+    assert evaluate(model.cell.places[0].such_that[0], world).holds
 
 
 def test_two_parts_placed_in_each_other_are_rejected_with_both_names(tmp_path):

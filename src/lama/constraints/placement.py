@@ -41,7 +41,7 @@ from lama.geometry.parts import Part
 from lama.geometry.primitives import CurvedSide, Face
 from lama.constraints.cellspec import CellSpec, PlaceSpec
 from lama.spatial.boxes import Box, Interval
-from lama.spatial.findspace import free_positions
+from lama.spatial.findspace_rotated import convex_hull_2d, nearest_free_point
 from lama.spatial.intersection import IntersectionIndex, Solid
 from lama.spatial.world import Placed, World
 from lama.tolerances import OVERLAP_EPS
@@ -137,9 +137,11 @@ def _region(support: Support) -> Box:
 
 
 def _order_limits(spec: PlaceSpec, world: World, region: Box, lo: np.ndarray, hi: np.ndarray) -> Box:
-    """Narrow the region of the part's origin by its order relations (III.4 (10)-(11))."""
-    xs = [region.intervals[0].lo, region.intervals[0].hi]
-    ys = [region.intervals[1].lo, region.intervals[1].hi]
+    """Bounds on the part's origin from its order relations (III.4 (10)-(11));
+    ``lo``/``hi`` are the part's extents about its origin at this orientation."""
+    big = 1e3
+    xs = [-big, big]
+    ys = [-big, big]
     lims = [xs, ys]
     for rel in spec.such_that:
         if rel.kind not in ORDER_RELATIONS and rel.kind not in WEAK_RELATIONS:
@@ -179,48 +181,37 @@ def solve_placement(world: World, spec: PlaceSpec) -> tuple[Frame, dict]:
     pieces = decompose(part).pieces
     region = _region(support)
     near = np.array(spec.near if spec.near is not None else support.face.center[:2], dtype=float)
-    others = [(n, p) for n, p in world.placed_all().items() if n != spec.part]
-    other_boxes = []
-    for name, placed in others:
+    others = []
+    for name, placed in world.placed_all().items():
+        if name == spec.part:
+            continue
         for piece in decompose(placed.part).pieces:
-            b = piece.polyhedron.transformed(placed.pose).bounds()
-            other_boxes.append((name, b))
+            v = placed.pose.apply(piece.polyhedron.vertices)
+            others.append((name, v[:, 2].min(), v[:, 2].max(), convex_hull_2d(v[:, :2])))
     best = None
-    tried = 0
     blocking: set[str] = set()
+    tried = 0
     for k in range(ORIENTATION_STEPS):
         theta = 2.0 * math.pi * k / ORIENTATION_STEPS
         rot = rot_z(theta) @ support.base_rotation
         frame = Frame(rot, (0.0, 0.0, support.height))
         pts = np.vstack([frame.apply(p.polyhedron.vertices) for p in pieces])
         lo, hi = pts.min(axis=0), pts.max(axis=0)
-        zlo, zhi = lo[2], hi[2]
-        obstacles = []
-        for name, b in other_boxes:
-            if b[1][2] <= zlo + OVERLAP_EPS or b[0][2] >= zhi - OVERLAP_EPS:
-                continue
-            obstacles.append((name, b))
+        footprint = convex_hull_2d(pts[:, :2])
+        band = [(n, fp) for n, zlo, zhi, fp in others if zhi > lo[2] + OVERLAP_EPS and zlo < hi[2] - OVERLAP_EPS]
         narrowed = _order_limits(spec, world, region, lo, hi)
         if narrowed is None:
             continue
-        # FINDSPACE on the part's footprint box: positions of the footprint's centre.
-        half = (hi[:2] - lo[:2]) / 2.0
-        mid = (hi[:2] + lo[:2]) / 2.0
-        # Origin region narrowed -> footprint-centre region.
-        centre_region = Box(tuple(Interval(iv.lo + m - h, iv.hi + m + h) for iv, m, h in zip(narrowed.intervals, mid, half)))
-        centre_region = _intersect_box(centre_region, region)
-        if centre_region is None:
-            continue
-        obs_boxes = [Box((Interval(b[0][0], b[1][0]), Interval(b[0][1], b[1][1]))) for _, b in obstacles]
-        free = free_positions(centre_region, obs_boxes, tuple(half))
         tried += 1
-        if free.is_empty:
-            blocking.update(n for n, _ in obstacles)
+        fit = nearest_free_point(region, [fp for _, fp in band], footprint, near,
+                                 limit=best[0] if best else np.inf, bounds=narrowed)
+        if fit is None:
+            blocking.update(n for n, _ in band)
             continue
-        point = np.array(free.nearest(tuple(near + mid)), dtype=float) - mid
-        dist = float(np.linalg.norm(point - near))
-        if best is None or dist < best[0] - 1e-12:
-            best = (dist, theta, point, frame)
+        if best is None or fit.distance < best[0] - 1e-12:
+            best = (fit.distance, theta, fit.point, frame)
+        if best[0] == 0.0:
+            break  # NEAR itself is legal: nothing can be nearer
     if best is None:
         raise NoPlacement(
             f"no room for {spec.part} on {support.owner}: every orientation tried is blocked"
@@ -232,16 +223,6 @@ def solve_placement(world: World, spec: PlaceSpec) -> tuple[Frame, dict]:
     report = {"theta_rad": theta, "distance_to_near_m": dist, "orientations_tried": tried,
               "support": support.owner}
     return pose, report
-
-
-def _intersect_box(a: Box, b: Box) -> Box | None:
-    ivs = []
-    for x, y in zip(a.intervals, b.intervals):
-        lo, hi = max(x.lo, y.lo), min(x.hi, y.hi)
-        if lo > hi:
-            return None
-        ivs.append(Interval(lo, hi))
-    return Box(tuple(ivs))
 
 
 def build_world(cell: CellSpec, parts: dict[str, Part]) -> tuple[World, dict]:
