@@ -15,3 +15,16 @@ def test_help_exits_zero(capsys):
     except SystemExit as e:
         assert e.code == 0
     assert "check" in capsys.readouterr().out
+
+
+def test_demo_checks_the_cell_and_exports_every_part(tmp_path, capsys):
+    import json
+
+    from lama.geometry.glb import read_glb
+
+    assert main(["demo", "--out", str(tmp_path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert set(doc["cell"]["parts"]) == {"ROD", "PISTON-PIN", "PISTON"}
+    assert len(doc["exported"]) == 3
+    vertices, faces = read_glb(tmp_path / "rod.glb")
+    assert len(faces) > 0 and vertices.shape[1] == 3

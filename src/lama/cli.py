@@ -124,13 +124,17 @@ def cmd_export(args) -> int:
 
 
 def cmd_demo(args) -> int:
+    """The main job on the bundled piston example: read the parts and the cell,
+    check them, solve the cell's placements, export every part's mesh."""
+    from lama.constraints.placement import build_world
     from lama.geometry.mesh import export_part
     from lama.read.model import load
-    from lama.summary import format_summary, model_summary
+    from lama.summary import cell_summary, format_summary, model_summary
 
-    parts_file = example_path("piston", "parts.lama")
-    model = load(parts_file)
-    summary = model_summary(model, "examples/piston/parts.lama")
+    model = load(example_path("piston", "cell.lama"))
+    summary = model_summary(model, "examples/piston/cell.lama")
+    world, reports = build_world(model.cell, dict(model.parts))
+    summary["cell"] = cell_summary(world, reports, model.unit)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
