@@ -36,37 +36,28 @@ class ConvexPolyhedron:
         return len(self.faces) == 0
 
     # --- measures -----------------------------------------------------------
+    def _fans(self) -> np.ndarray:
+        """Every face as a fan of triangles (vertex indices, outward)."""
+        return np.array([(f[0], f[i], f[i + 1]) for f in self.faces for i in range(1, len(f) - 1)])
+
     def volume(self) -> float:
-        """Exact volume by the divergence theorem over triangle fans."""
+        """Exact volume by the divergence theorem over the faces' triangle fans."""
         if self.is_empty:
             return 0.0
-        v = self.vertices
-        ref = v.mean(axis=0)
-        total = 0.0
-        for face in self.faces:
-            a = v[face[0]] - ref
-            for i in range(1, len(face) - 1):
-                b = v[face[i]] - ref
-                c = v[face[i + 1]] - ref
-                total += float(np.dot(a, np.cross(b, c)))
-        return total / 6.0
+        tri = self._fans()
+        v = self.vertices - self.vertices.mean(axis=0)
+        a, b, c = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
+        return float(np.einsum("ij,ij->", a, np.cross(b, c))) / 6.0
 
     def centroid(self) -> np.ndarray:
         if self.is_empty:
             raise ValueError("the empty polyhedron has no centroid")
-        v = self.vertices
-        ref = v.mean(axis=0)
-        total_v = 0.0
-        acc = np.zeros(3)
-        for face in self.faces:
-            a = v[face[0]] - ref
-            for i in range(1, len(face) - 1):
-                b = v[face[i]] - ref
-                c = v[face[i + 1]] - ref
-                vol = float(np.dot(a, np.cross(b, c))) / 6.0
-                total_v += vol
-                acc += vol * (a + b + c) / 4.0
-        return ref + acc / total_v
+        tri = self._fans()
+        ref = self.vertices.mean(axis=0)
+        v = self.vertices - ref
+        a, b, c = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
+        vols = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
+        return ref + (vols[:, None] * (a + b + c) / 4.0).sum(axis=0) / vols.sum()
 
     def bounds(self) -> np.ndarray:
         """Axis-aligned bounds ``[[xmin, ymin, zmin], [xmax, ymax, zmax]]``."""
@@ -90,8 +81,13 @@ class ConvexPolyhedron:
         d = self.planes[:, 3] + n @ frame.translation
         return ConvexPolyhedron(v, self.faces, np.column_stack([n, d]))
 
-    def clip(self, normal, offset: float) -> "ConvexPolyhedron":
-        """The part of this solid where ``normal . x <= offset`` (``normal`` unit)."""
+    def clip(self, normal, offset: float, check_sliver: bool = True) -> "ConvexPolyhedron":
+        """The part of this solid where ``normal . x <= offset`` (``normal`` unit).
+
+        A result with no more volume than PIECE_VOLUME_EPS is EMPTY; callers
+        that clip many times may skip that test (``check_sliver=False``) and
+        make it once at the end, since every later result lies in this one.
+        """
         if self.is_empty:
             return self
         n = np.asarray(normal, dtype=float)
@@ -152,20 +148,35 @@ class ConvexPolyhedron:
         verts = np.array([new_vertices[i] for i in used])
         faces = tuple(tuple(remap[i] for i in f) for f in new_faces)
         result = ConvexPolyhedron(verts, faces, np.array(new_planes))
-        if result.volume() <= PIECE_VOLUME_EPS:
+        if check_sliver and result.volume() <= PIECE_VOLUME_EPS:
             return EMPTY
         return result
 
     def intersect(self, other: "ConvexPolyhedron") -> "ConvexPolyhedron":
-        """The common part of two convex solids (EMPTY when they only touch)."""
-        result = self
-        if result.is_empty or other.is_empty or not _bounds_overlap(self, other):
+        """The common part of two convex solids (EMPTY when they only touch).
+
+        The solid with fewer vertices is clipped by the other's planes,
+        greedily: the plane with a vertex furthest beyond it cuts next.  A
+        plane no vertex lies beyond cannot cut any later result (each lies in
+        the current one), so the loop ends when none is violated; the sliver
+        test is made once, on the result.
+        """
+        if self.is_empty or other.is_empty or not _bounds_overlap(self, other):
             return EMPTY
-        for plane in other.planes:
-            result = result.clip(plane[:3], plane[3])
+        p, q = (self, other) if len(self.vertices) <= len(other.vertices) else (other, self)
+        normals, offsets = q.planes[:, :3], q.planes[:, 3]
+        result = p
+        while True:
+            s = result.vertices @ normals.T - offsets
+            if np.any(s.min(axis=0) >= -CLIP_EPS):
+                return EMPTY  # some plane has the whole solid on or beyond it
+            worst = s.max(axis=0)
+            k = int(np.argmax(worst))
+            if worst[k] <= CLIP_EPS:
+                return EMPTY if result.volume() <= PIECE_VOLUME_EPS else result
+            result = result.clip(normals[k], float(offsets[k]), check_sliver=False)
             if result.is_empty:
                 return EMPTY
-        return result
 
     def subtract(self, other: "ConvexPolyhedron") -> list["ConvexPolyhedron"]:
         """``self - other`` as disjoint convex pieces.

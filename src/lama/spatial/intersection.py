@@ -79,12 +79,12 @@ from typing import Iterable, Sequence
 import coal
 import numpy as np
 
-from lama.geometry.convex import EMPTY, ConvexPolyhedron
+from lama.geometry.convex import ConvexPolyhedron
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame
 from lama.geometry.parts import Part
 from lama.geometry.primitives import Cylinder
-from lama.tolerances import CLIP_EPS, CYLINDER_SAGITTA, DIRECTION_EPS, LENGTH_EPS, OVERLAP_EPS, PIECE_VOLUME_EPS
+from lama.tolerances import CYLINDER_SAGITTA, DIRECTION_EPS, LENGTH_EPS, OVERLAP_EPS
 
 # --- values -------------------------------------------------------------------------
 
@@ -423,131 +423,9 @@ def _distance_request():
 
 
 def _common(p: ConvexPolyhedron, q: ConvexPolyhedron) -> tuple[ConvexPolyhedron, float]:
-    """The same solid as ``p.intersect(q)``, found with far fewer clips, and its volume.
-
-    The solid with fewer vertices is clipped by the other's planes, greedily:
-    at each step the plane with a vertex furthest beyond it cuts next.  A plane
-    that no vertex lies beyond cannot cut any later result (each lies in the
-    current one's hull), so the loop ends when none is violated.  The sliver
-    test (:data:`~lama.tolerances.PIECE_VOLUME_EPS`) is made once, on the
-    result: every intermediate solid contains it, so a sliver on the way means a
-    sliver at the end.
-    """
-    if p.is_empty or q.is_empty:
-        return EMPTY, 0.0
-    if len(p.vertices) > len(q.vertices):
-        p, q = q, p
-    normals, offsets = q.planes[:, :3], q.planes[:, 3]
-    result = p
-    while True:
-        s = result.vertices @ normals.T - offsets
-        if np.any(s.min(axis=0) >= -CLIP_EPS):
-            return EMPTY, 0.0
-        worst = s.max(axis=0)
-        k = int(np.argmax(worst))
-        if worst[k] <= CLIP_EPS:
-            volume = _volume(result)
-            return (EMPTY, 0.0) if volume <= PIECE_VOLUME_EPS else (result, volume)
-        result = _clip(result, normals[k], float(offsets[k]))
-        if result.is_empty:
-            return EMPTY, 0.0
-
-
-def _volume(poly: ConvexPolyhedron) -> float:
-    """:meth:`ConvexPolyhedron.volume`, vectorised over the faces' triangle fans."""
-    if poly.is_empty:
-        return 0.0
-    tri = np.array([(f[0], f[i], f[i + 1]) for f in poly.faces for i in range(1, len(f) - 1)])
-    v = poly.vertices - poly.vertices.mean(axis=0)
-    a, b, c = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
-    return float(np.einsum("ij,ij->", a, np.cross(b, c))) / 6.0
-
-
-def _cross3(a, b) -> np.ndarray:
-    """The cross product of two 3-vectors (np.cross costs ~20 us a call)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def _perpendicular(n: np.ndarray) -> np.ndarray:
-    """A unit vector perpendicular to unit ``n`` (as ``lama.geometry.convex`` picks it)."""
-    a = (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 else (0.0, 1.0, 0.0)
-    u = _cross3(n, a)
-    return u / math.sqrt(float(u @ u))
-
-
-def _dedupe_loop(loop: list[int]) -> list[int]:
-    out: list[int] = []
-    for i in loop:
-        if not out or out[-1] != i:
-            out.append(i)
-    while len(out) > 1 and out[0] == out[-1]:
-        out.pop()
-    return out
-
-
-def _clip(poly: ConvexPolyhedron, n: np.ndarray, offset: float) -> ConvexPolyhedron:
-    """:meth:`ConvexPolyhedron.clip`, the same construction vertex for vertex,
-    without its sliver test (:func:`_common` makes it once, vectorised): the
-    library's clip spends nearly all its time in that test when the solids have
-    many faces."""
-    v = poly.vertices
-    s = v @ n - offset
-    if np.all(s <= CLIP_EPS):
-        return poly
-    if np.all(s >= -CLIP_EPS):
-        return EMPTY
-    keep = s <= CLIP_EPS
-    on = np.abs(s) <= CLIP_EPS
-    crossing = s > CLIP_EPS
-    inside = s < -CLIP_EPS
-    new_vertices: list[np.ndarray] = []
-    index: dict[tuple, int] = {}
-
-    def vid(key: tuple, point: np.ndarray) -> int:
-        if key not in index:
-            index[key] = len(new_vertices)
-            new_vertices.append(point)
-        return index[key]
-
-    new_faces: list[tuple[int, ...]] = []
-    new_planes: list[np.ndarray] = []
-    cap: list[int] = []
-    for face, plane in zip(poly.faces, poly.planes):
-        loop: list[int] = []
-        m = len(face)
-        for k in range(m):
-            a, b = face[k], face[(k + 1) % m]
-            if keep[a]:
-                loop.append(vid(("v", a), v[a]))
-                if on[a]:
-                    cap.append(loop[-1])
-            if (inside[a] and crossing[b]) or (crossing[a] and inside[b]):
-                lo, hi = (a, b) if a < b else (b, a)
-                t = s[lo] / (s[lo] - s[hi])
-                loop.append(vid(("e", lo, hi), v[lo] + t * (v[hi] - v[lo])))
-                cap.append(loop[-1])
-        loop = _dedupe_loop(loop)
-        if len(loop) >= 3:
-            new_faces.append(tuple(loop))
-            new_planes.append(plane)
-    cap_ids = sorted(set(cap))
-    if len(cap_ids) >= 3:
-        pts = np.array([new_vertices[i] for i in cap_ids])
-        centre = pts.mean(axis=0)
-        u = _perpendicular(n)
-        w = _cross3(n, u)
-        ang = np.arctan2((pts - centre) @ w, (pts - centre) @ u)
-        new_faces.append(tuple(cap_ids[i] for i in np.argsort(ang)))
-        new_planes.append(np.array([n[0], n[1], n[2], offset]))
-    if len(new_faces) < 4:
-        return EMPTY
-    used = sorted({i for f in new_faces for i in f})
-    remap = {old: k for k, old in enumerate(used)}
-    return ConvexPolyhedron(
-        np.array([new_vertices[i] for i in used]),
-        tuple(tuple(remap[i] for i in f) for f in new_faces),
-        np.array(new_planes),
-    )
+    """The exact common part of two pieces and its volume."""
+    common = p.intersect(q)
+    return common, common.volume()
 
 
 def _describe(a: Solid, i: int, b: Solid, j: int, depth: float, to_frame: Frame | None) -> Intersection:

@@ -26,7 +26,7 @@ import numpy as np
 from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.geometry.parts import Part, PartObject, Resolved, resolve
-from lama.geometry.primitives import Cuboid, Cylinder, Feature, Primitive
+from lama.geometry.primitives import Cuboid, Feature, Primitive
 
 INCH = 0.0254
 
