@@ -65,3 +65,23 @@ def test_vise_jaws_are_apart_by_the_opening():
     a = v.object("FIXED-JAW").polyhedron().bounds()
     b = v.object("MOVING-JAW").polyhedron().bounds()
     assert b[0][1] - a[1][1] == pytest.approx(0.5 * INCH)
+
+
+def test_the_hand_with_its_load_sweeps_over_every_intermediate_pose():
+    from lama.spatial.swept import pose_at, sweep_all
+    from lama.spatial.world import hand_with_load
+
+    hand_pose = Frame.translation_only((0.1, 0.0, 0.01))
+    w = _world().attach("PISTON-PIN", "HAND")
+    pieces = hand_with_load(w, hand_pose)
+    n_hand = len(pieces) - 1
+    assert n_hand >= 3  # wrist and two fingers, then the pin
+    start = hand_pose
+    end = Frame.from_offset_angles((0.15, 0.05, 0.03), (0.0, 0.0, 0.4))
+    cover = sweep_all(pieces, start, end)
+    rng = np.random.default_rng(5)
+    for s in rng.random(25):
+        pose = pose_at(start, end, float(s))
+        for piece in pieces:
+            pts = pose.apply(piece.vertices)
+            assert any(np.all(c.contains(pts, tol=1e-12)) for c in cover)

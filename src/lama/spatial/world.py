@@ -250,6 +250,24 @@ class World:
         return out
 
 
+def hand_with_load(world: World, hand_pose: Frame, opening: float | None = None) -> tuple:
+    """The hand and everything attached to it, as convex pieces in the hand's frame.
+
+    This is what moves when the hand moves (thesis IV.7.1: "the hand with its
+    load"); sweep it with :func:`lama.spatial.swept.sweep_all` from one hand
+    pose to the next.
+    """
+    from lama.geometry.decompose import decompose
+
+    pieces = [p.polyhedron for p in decompose(world.manipulator.hand(opening)).pieces]
+    inverse = hand_pose.inverse()
+    for name in world.carried_by("HAND"):
+        placed = world.parts[name]
+        local = inverse @ placed.pose
+        pieces.extend(p.polyhedron.transformed(local) for p in decompose(placed.part).pieces)
+    return tuple(pieces)
+
+
 def world_bounds(part: Part, pose: Frame) -> np.ndarray:
     """Axis-aligned bounds of a placed part's true solids in the world."""
     return part.bounds(pose)
@@ -262,6 +280,7 @@ __all__ = [
     "Uncertainty",
     "Vise",
     "World",
+    "hand_with_load",
     "obstacle_part",
     "world_bounds",
 ]
