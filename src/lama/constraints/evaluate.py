@@ -44,6 +44,7 @@ from lama.geometry.frame import Frame
 from lama.geometry.links import faces_overlap
 from lama.geometry.parts import Part, Resolved
 from lama.geometry.primitives import CurvedSide, Cylinder, Face
+from lama.spatial.intersection import Solid, distance
 from lama.spatial.world import World
 from lama.tolerances import OVERLAP_EPS, RELATION_ANGLE_EPS, RELATION_LENGTH_EPS
 
@@ -309,8 +310,6 @@ def _bounds(g: _Geom) -> np.ndarray:
 
 
 def _contact(a: _Geom, b: _Geom, world: World, length_tol: float) -> Verdict:
-    from lama.spatial.intersection import Solid, distance  # the narrow phase (coal)
-
     def solid(g: _Geom) -> Solid:
         return Solid.from_part(g.part, g.pose, name=g.part.name)
 

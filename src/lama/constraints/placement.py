@@ -37,7 +37,7 @@ from lama.constraints.relations import ORDER_RELATIONS, WEAK_RELATIONS, Ref, Rel
 from lama.errors import LamaModelError, LamaPlanningError
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_z, rotation_between
-from lama.geometry.parts import Part
+from lama.geometry.parts import Part, resolve
 from lama.geometry.primitives import CurvedSide, Face
 from lama.constraints.cellspec import CellSpec, PlaceSpec
 from lama.spatial.boxes import Box, Interval
@@ -98,9 +98,7 @@ def _support(world: World, spec: PlaceSpec) -> Support:
             raise e.located(theirs.span) from None
         if not isinstance(face, Face) or face.normal[2] < 1.0 - 1e-9:
             continue
-        part = world.parts[spec.part].part if spec.part in world.parts else None
-        from lama.geometry.parts import resolve
-
+        part = world.parts[spec.part].part
         try:
             local = resolve(part, mine.path[1:])
         except LamaModelError as e:

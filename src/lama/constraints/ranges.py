@@ -49,6 +49,7 @@ import numpy as np
 from lama.constraints.relations import ORDER_RELATIONS, WEAK_RELATIONS, Direction, Ref, Relation
 from lama.errors import LamaModelError
 from lama.geometry.frame import Frame, rot_x, rot_y, rot_z
+from lama.geometry.parts import resolve
 from lama.geometry.primitives import CurvedSide, Cylinder, Face
 from lama.spatial.boxes import Box, BoxSet, Interval, IntervalSet
 from lama.spatial.world import World
@@ -217,8 +218,6 @@ def _mine_theirs(relation: Relation, obj: str) -> tuple[Ref, Ref | Direction]:
 
 def _local_feature(world: World, ref: Ref):
     placed = world.placed(ref.path[0])
-    from lama.geometry.parts import resolve
-
     try:
         return resolve(placed.part, tuple(ref.path[1:]))
     except LamaModelError as e:
