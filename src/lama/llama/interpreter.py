@@ -1,0 +1,691 @@
+"""The LLAMA interpreter: the project's own evaluator, never a host ``eval``.
+
+Thesis appendix 1 defines LLAMA as LISP plus arm control; LANGUAGE.md 8
+restricts the LISP to SETQ, DEFUN, COND, PROG (RETURN, GO), arithmetic,
+comparisons and AND/OR/NOT.  :func:`run_program` checks the program against
+the backend's manipulator (:func:`lama.llama.check.check_program`: nothing
+moves when that fails) and then evaluates its forms in order over a
+:class:`lama.sim.protocol.ManipulatorBackend`.
+
+Semantics, where the thesis leaves a choice:
+
+- Values: :mod:`lama.llama.values`.  Only NIL is false.  A DEFUN, SETQ,
+  motion or ATTACH form yields T, its new value, T and T respectively.
+- Functions: every DEFUN of the program is defined before the first form runs
+  (a program may call a function written after the call).  A call binds the
+  parameters; variables are *dynamically* scoped, as in the thesis's MacLisp,
+  so a function sees its callers' bindings ("LOCAL-REFF, defined either in
+  the procedure definition or through the argument list", appendix 1).  SETQ
+  assigns the innermost binding of the name, or a global.
+- PROG binds its variables to NIL, runs its body in order, ``(GO tag)`` jumps
+  to a tag of the innermost PROG, ``(RETURN v)`` leaves it with v (NIL when
+  omitted); falling off the end yields NIL.
+- Motions (appendix 1, V.3.2): the amount is a length for X Y Z G VG and an
+  angle for the rotations; plain numbers are in the program's unit (radians
+  for angles).  ``MOVE axis TO p`` moves by ``p`` minus the present position.
+  Positions, displacements and forces of the hand's X Y Z RX RY RZ are in the
+  frame LOCAL-REFF names (initially the table's), which must be the table's
+  axes permuted and signed ("the LOCAL-REFF can only be composed by
+  translations and rotations by angles multiples of pi/2 radians"); G, VG and
+  the vise's rotations are not affected by it.  A hand rotation that maps to
+  one the manipulator lacks is an error at the motion before it starts.
+- WHILE: the motion continues while the condition holds (each test reads its
+  force's magnitude).  WITH: a test of the moved axis's own force makes the
+  axis push until that force's magnitude is reached (the distance, when
+  given, is a maximum; when not, the axis pushes in the direction of the
+  force's sign, at most to its limit); a test of another axis's force makes
+  that axis comply, holding that (signed) force while the others move.
+- Every motion is bounded by EMERGENCY-STOP: the value of that variable when
+  the motion starts (a force; :data:`DEFAULT_EMERGENCY_STOP` unless the
+  program sets it), applied to every reading's magnitude, in addition to the
+  motion's own WHILE or WITH, so a motion with no force option is guarded too.
+- ``(CONTACT? axis min max)``: T when the last motion ended by FORCE or TIME
+  and the axis's displacement in that motion (0 for an axis it did not move)
+  lies between min and max inclusive, in either order, so ``(CONTACT? Y 0.0
+  "y")`` works for a negative "y" (V.4).  NIL before any motion.
+- ``(GETHF XPOS)`` yields a quantity: a length, an angle or a force.
+- ``(ERROR [message])`` raises :class:`~lama.llama.errors.ProgramError`.
+- Bounds (:class:`RunOptions`): every evaluation of a compound form is one
+  *step*; passing ``max_steps`` raises
+  :class:`~lama.llama.errors.LimitExceeded` at the form being evaluated, so a
+  program that loops forever stops with the position of the statement it was
+  executing.  The simulated time (the sum of the motions' durations) is
+  bounded by ``max_time`` and the depth of nested calls by ``max_depth``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+from lama.errors import SourceSpan
+from lama.geometry.frame import Frame
+from lama.llama import names as N
+from lama.llama import tree as T
+from lama.llama import values as V
+from lama.llama.check import check_program
+from lama.llama.errors import LimitExceeded, LlamaRuntimeError, ProgramError
+from lama.llama.printer import expression_text
+from lama.sim.protocol import (
+    AllOf,
+    AnyOf,
+    AxisMotion,
+    ForceTest,
+    ManipulatorBackend,
+    MotionCommand,
+    MotionRejected,
+    MotionResult,
+    NoneOf,
+)
+from lama.units import WRAPPERS, Dimension
+
+#: Steps (evaluations of compound forms) a run may take by default.
+DEFAULT_MAX_STEPS = 1_000_000
+#: Simulated seconds a run may take by default (the sum of motion durations).
+DEFAULT_MAX_TIME = 3600.0
+#: Depth of nested function calls a run may reach by default.
+DEFAULT_MAX_DEPTH = 100
+#: EMERGENCY-STOP when the program does not set it, newtons (about 4.5 lbf):
+#: the bound every motion has (LANGUAGE.md 8).
+DEFAULT_EMERGENCY_STOP = 20.0
+#: How far (in each entry of the rotation matrix) LOCAL-REFF's axes may be from
+#: the table's axes permuted and signed.  A new tolerance of this package.
+REFF_AXIS_EPS = 1e-6
+
+_TABLE, _ARM = 0, 1
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Every knob of a run, in one place."""
+
+    max_steps: int = DEFAULT_MAX_STEPS
+    max_time: float = DEFAULT_MAX_TIME
+    max_depth: int = DEFAULT_MAX_DEPTH
+    #: Check the program against the backend's axes before running.
+    check: bool = True
+
+
+@dataclass(frozen=True)
+class MotionRecord:
+    """One motion statement as run: where it is, what was asked, how it ended.
+
+    ``displacements`` are in the axes the statement was written in (LOCAL-REFF).
+    """
+
+    span: SourceSpan | None
+    text: str
+    command: MotionCommand
+    result: MotionResult
+    displacements: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "displacements", MappingProxyType(dict(self.displacements)))
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A finished run: the last form's value, the counts and every motion made."""
+
+    value: object
+    steps: int
+    time: float
+    trace: tuple[MotionRecord, ...]
+
+
+class _Go(Exception):
+    def __init__(self, tag: str):
+        self.tag = tag
+
+
+class _Return(Exception):
+    def __init__(self, value):
+        self.value = value
+
+
+@dataclass
+class _Reff:
+    parent: int
+    local: Frame
+    label: str
+
+
+@dataclass(frozen=True)
+class _Local:
+    """LOCAL-REFF as a signed permutation of the table's axes."""
+
+    frame: Frame
+    # local axis -> (manipulator axis, sign), for X Y Z RX RY R.
+    axes: Mapping[str, tuple[str, int]]
+    yaw: float  # the reff's own rotation about z, when its z is vertical
+
+    def to_manipulator(self, axis: str) -> tuple[str, int]:
+        return self.axes.get(axis, (axis, 1))
+
+
+_IDENTITY_AXES = MappingProxyType({a: (a, 1) for a in ("X", "Y", "Z", "RX", "RY", "R")})
+_TRANSLATION_INDEX = {"X": 0, "Y": 1, "Z": 2}
+_ROTATION_BY_INDEX = ("RX", "RY", "R")
+
+
+class Interpreter:
+    """Runs one program on one backend.  Use :func:`run_program`."""
+
+    def __init__(self, program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions()):
+        self.program = program
+        self.backend = backend
+        self.options = options
+        self.unit = program.unit
+        self.steps = 0
+        self.time = 0.0
+        self.trace: list[MotionRecord] = []
+        self._last: MotionRecord | None = None
+        self._functions = program.defuns()
+        self._reffs: list[_Reff] = [_Reff(-1, Frame.identity(), "TABLE"), _Reff(-1, Frame.identity(), "ARM")]
+        table, arm = V.Reff(_TABLE, "TABLE"), V.Reff(_ARM, "ARM")
+        self._globals: dict[str, object] = {
+            "TABLE": table,
+            "TABLE-REFF": table,
+            "ARM": arm,
+            "ARM-REFF": arm,
+            "LOCAL-REFF": table,
+            "EMERGENCY-STOP": V.Quantity(DEFAULT_EMERGENCY_STOP, Dimension.FORCE),
+            "PI": math.pi,
+        }
+        self._frames: list[dict[str, object]] = []
+        self._calls: list[SourceSpan | None] = []
+        self._handlers = {
+            T.Num: self._num,
+            T.Str: self._str,
+            T.Bool: self._bool,
+            T.Var: self._var,
+            T.Quantity: self._quantity,
+            T.QuantityVector: self._vector,
+            T.Call: self._call,
+            T.And: self._and,
+            T.Or: self._or,
+            T.SetQ: self._setq,
+            T.Cond: self._cond,
+            T.Prog: self._prog,
+            T.Go: self._go,
+            T.Return: self._return,
+            T.Defun: self._defun,
+            T.Error: self._error,
+            T.Motion: self._motion,
+            T.Simult: self._simult,
+            T.Contact: self._contact,
+            T.GetHF: self._gethf,
+        }
+        self._builtins = {
+            "+": self._add,
+            "-": self._sub,
+            "*": self._mul,
+            "/": self._div,
+            "<": self._cmp,
+            ">": self._cmp,
+            "=": self._cmp,
+            "<=": self._cmp,
+            ">=": self._cmp,
+            "NOT": self._not,
+            "REFF": self._reff,
+            "ATTACH": self._attach,
+        }
+
+    # --- running ------------------------------------------------------------------
+    def run(self) -> RunResult:
+        """Evaluate every top-level form; the value of the last one."""
+        value: object = False
+        try:
+            for form in self.program.forms:
+                value = self._eval(form)
+        except RecursionError:
+            span = self._calls[-1] if self._calls else None
+            raise self._limit("the interpreter's stack was exhausted (nested forms too deep)", "depth", span) from None
+        return RunResult(value, self.steps, self.time, tuple(self.trace))
+
+    def _eval(self, node):
+        return self._handlers[type(node)](node)
+
+    def _tick(self, node) -> None:
+        self.steps += 1
+        if self.steps > self.options.max_steps:
+            raise self._limit(
+                f"stopped after {self.options.max_steps} steps (the step bound) while executing {_short(node)}",
+                "steps",
+                node.span,
+            )
+
+    def _fault(self, message: str, span: SourceSpan | None) -> LlamaRuntimeError:
+        return LlamaRuntimeError(message, span, tuple(self.trace), self.steps, self.time)
+
+    def _limit(self, message: str, limit: str, span) -> LimitExceeded:
+        return LimitExceeded(message, limit, span, tuple(self.trace), self.steps, self.time)
+
+    # --- variables ------------------------------------------------------------------
+    def _lookup(self, name: str, span):
+        for frame in reversed(self._frames):
+            if name in frame:
+                return frame[name]
+        if name in self._globals:
+            return self._globals[name]
+        raise self._fault(f"expected {name} to have a value, found it unbound (it is set later or only in another function)", span)
+
+    def _assign(self, name: str, value) -> None:
+        for frame in reversed(self._frames):
+            if name in frame:
+                frame[name] = value
+                return
+        self._globals[name] = value
+
+    # --- atoms ------------------------------------------------------------------------
+    def _num(self, node: T.Num):
+        return node.value
+
+    def _str(self, node: T.Str):
+        return node.value
+
+    def _bool(self, node: T.Bool):
+        return node.value
+
+    def _var(self, node: T.Var):
+        return self._lookup(node.name, node.span)
+
+    def _quantity(self, node: T.Quantity):
+        self._tick(node)
+        v = self._eval(node.value)
+        dim, factor = WRAPPERS[node.unit]
+        if not V.is_number(v):
+            raise self._fault(f"expected a plain number inside ({node.unit} ...), found {V.describe(v)}", node.span)
+        return V.Quantity(float(v) * factor, dim)
+
+    def _vector(self, node: T.QuantityVector):
+        self._tick(node)
+        dim, factor = WRAPPERS[node.unit]
+        out = []
+        for item in node.items:
+            v = self._eval(item)
+            if not V.is_number(v):
+                raise self._fault(f"expected plain numbers inside ({node.unit} (x y z)), found {V.describe(v)}", item.span or node.span)
+            out.append(float(v) * factor)
+        return V.Vector(tuple(out), dim)
+
+    # --- LISP forms ---------------------------------------------------------------------
+    def _call(self, node: T.Call):
+        self._tick(node)
+        args = [self._eval(a) for a in node.args]
+        builtin = self._builtins.get(node.name)
+        try:
+            if builtin is not None:
+                return builtin(node, args)
+        except V.ValueFault as e:
+            raise self._fault(f"{e} in {_short(node)}", node.span) from None
+        fn = self._functions.get(node.name)
+        if fn is None:
+            raise self._fault(f"expected a function, found {node.name}", node.span)
+        if len(args) != len(fn.params):
+            raise self._fault(f"expected {len(fn.params)} arguments to {fn.name}, found {len(args)}", node.span)
+        if len(self._calls) >= self.options.max_depth:
+            raise self._limit(f"stopped at a call nested {self.options.max_depth} deep (the depth bound): {_short(node)}", "depth", node.span)
+        self._frames.append(dict(zip(fn.params, args)))
+        self._calls.append(node.span)
+        try:
+            value: object = False
+            for form in fn.body:
+                value = self._eval(form)
+            return value
+        finally:
+            self._frames.pop()
+            self._calls.pop()
+
+    def _and(self, node: T.And):
+        self._tick(node)
+        value: object = True
+        for item in node.items:
+            value = self._eval(item)
+            if value is False:
+                return False
+        return value
+
+    def _or(self, node: T.Or):
+        self._tick(node)
+        for item in node.items:
+            value = self._eval(item)
+            if value is not False:
+                return value
+        return False
+
+    def _setq(self, node: T.SetQ):
+        self._tick(node)
+        value = self._eval(node.value)
+        self._assign(node.name, value)
+        return value
+
+    def _cond(self, node: T.Cond):
+        self._tick(node)
+        for clause in node.clauses:
+            test = self._eval(clause.test)
+            if test is not False:
+                value = test
+                for form in clause.body:
+                    value = self._eval(form)
+                return value
+        return False
+
+    def _prog(self, node: T.Prog):
+        self._tick(node)
+        body = node.body
+        tags = {b.name: i for i, b in enumerate(body) if isinstance(b, T.Tag)}
+        self._frames.append({v: False for v in node.variables})
+        try:
+            pc = 0
+            while pc < len(body):
+                item = body[pc]
+                pc += 1
+                if isinstance(item, T.Tag):
+                    continue
+                try:
+                    self._eval(item)
+                except _Go as go:
+                    if go.tag not in tags:
+                        raise
+                    pc = tags[go.tag] + 1
+            return False
+        except _Return as r:
+            return r.value
+        finally:
+            self._frames.pop()
+
+    def _go(self, node: T.Go):
+        self._tick(node)
+        raise _Go(node.tag)
+
+    def _return(self, node: T.Return):
+        self._tick(node)
+        raise _Return(False if node.value is None else self._eval(node.value))
+
+    def _defun(self, node: T.Defun):
+        self._tick(node)
+        return True
+
+    def _error(self, node: T.Error):
+        self._tick(node)
+        if node.message is None:
+            reason = "ERROR called"
+        else:
+            v = self._eval(node.message)
+            reason = v if isinstance(v, str) else V.describe(v)
+        raise ProgramError(reason, node.span, tuple(self.trace), self.steps, self.time)
+
+    # --- builtins --------------------------------------------------------------------------
+    def _add(self, node, args):
+        return V.add(args, self.unit)
+
+    def _sub(self, node, args):
+        return V.add(args, self.unit, subtract=True)
+
+    def _mul(self, node, args):
+        return V.multiply(args)
+
+    def _div(self, node, args):
+        return V.divide(args[0], args[1], self.unit)
+
+    def _cmp(self, node, args):
+        return V.compare(node.name, args[0], args[1], self.unit)
+
+    def _not(self, node, args):
+        return args[0] is False
+
+    def _reff(self, node, args):
+        first, second, base = args
+        vectors = {}
+        for v, arg in ((first, node.args[0]), (second, node.args[1])):
+            if not isinstance(v, V.Vector) or v.dim not in (Dimension.LENGTH, Dimension.ANGLE):
+                raise V.ValueFault(f"expected a displacement (INCH (x y z)) and angles (DEGREE (a b c)), found {V.describe(v)}")
+            if v.dim in vectors:
+                raise V.ValueFault(f"expected one displacement and one triple of angles, found two {v.dim.value} triples")
+            vectors[v.dim] = v.si
+        if not isinstance(base, V.Reff):
+            raise V.ValueFault(f"expected a reff as the base of REFF, found {V.describe(base)}")
+        local = Frame.from_offset_angles(vectors[Dimension.LENGTH], vectors[Dimension.ANGLE])
+        ident = len(self._reffs)
+        self._reffs.append(_Reff(base.ident, local, f"reff {ident}"))
+        return V.Reff(ident, f"reff {ident}")
+
+    def _attach(self, node, args):
+        a, b = args
+        if not isinstance(a, V.Reff) or not isinstance(b, V.Reff):
+            raise V.ValueFault(f"expected two reffs to ATTACH, found {V.describe(a)} and {V.describe(b)}")
+        if a.ident in (_TABLE, _ARM):
+            raise V.ValueFault("expected a reff made by REFF as the first argument of ATTACH, found the table's or the arm's")
+        k = b.ident
+        while k >= 0:
+            if k == a.ident:
+                raise V.ValueFault(f"expected {V.describe(b)} not to be attached to {V.describe(a)} already")
+            k = self._reffs[k].parent
+        local = self._world(b).inverse() @ self._world(a)
+        self._reffs[a.ident] = _Reff(b.ident, local, self._reffs[a.ident].label)
+        return True
+
+    def _world(self, reff: V.Reff) -> Frame:
+        if reff.ident == _TABLE:
+            return Frame.identity()
+        if reff.ident == _ARM:
+            return self.backend.hand_pose()
+        entry = self._reffs[reff.ident]
+        return self._world(V.Reff(entry.parent)) @ entry.local
+
+    # --- LOCAL-REFF ---------------------------------------------------------------------
+    def _local(self, span) -> _Local | None:
+        """LOCAL-REFF's mapping, or None when it is the table's frame itself."""
+        reff = self._lookup("LOCAL-REFF", span)
+        if not isinstance(reff, V.Reff):
+            raise self._fault(f"expected LOCAL-REFF to be a reff, found {V.describe(reff)}", span)
+        if reff.ident == _TABLE:
+            return None
+        frame = self._world(reff)
+        r = frame.rotation
+        axes: dict[str, tuple[str, int]] = {}
+        for i in range(3):
+            col = r[:, i]
+            k = int(np.argmax(np.abs(col)))
+            if abs(abs(col[k]) - 1.0) > REFF_AXIS_EPS:
+                raise self._fault(
+                    "expected LOCAL-REFF's axes along the table's (rotations by multiples of pi/2, appendix 1), "
+                    f"found its {'xyz'[i]} axis along ({col[0]:.4g} {col[1]:.4g} {col[2]:.4g})",
+                    span,
+                )
+            sign = 1 if col[k] > 0 else -1
+            axes["XYZ"[i]] = ("XYZ"[k], sign)
+            axes[_ROTATION_BY_INDEX[i]] = (_ROTATION_BY_INDEX[k], sign)
+        yaw = math.atan2(r[1, 0], r[0, 0]) if abs(abs(r[2, 2]) - 1.0) <= REFF_AXIS_EPS else 0.0
+        return _Local(frame, MappingProxyType(axes), yaw)
+
+    def _manipulator_axis(self, axis: str, local: _Local | None, span) -> tuple[str, int]:
+        axis = N.canonical_axis(axis)
+        world, sign = (axis, 1) if local is None else local.to_manipulator(axis)
+        if world not in self.backend.axes:
+            via = "" if world == axis else f" ({axis} in LOCAL-REFF is {world} of the manipulator)"
+            raise self._fault(
+                f"expected an axis of {self.backend.name} ({' '.join(self.backend.axes)}), found {world}{via}", span
+            )
+        return world, sign
+
+    def _local_position(self, axis: str, local: _Local | None) -> float:
+        axis = N.canonical_axis(axis)
+        if local is None or axis not in _IDENTITY_AXES:
+            return self._position(axis)
+        world, sign = local.to_manipulator(axis)
+        if axis in _TRANSLATION_INDEX:
+            p = np.array([self._position(a) for a in ("X", "Y", "Z")])
+            i = _TRANSLATION_INDEX[axis]
+            return float(local.frame.rotation[:, i] @ (p - local.frame.translation))
+        offset = local.yaw if world == "R" else 0.0
+        return sign * (self._position(world) - offset)
+
+    def _position(self, axis: str) -> float:
+        return self.backend.position(axis) if axis in self.backend.axes else 0.0
+
+    # --- arm control -------------------------------------------------------------------
+    def _dimension(self, axis: str) -> Dimension:
+        return Dimension.LENGTH if N.canonical_axis(axis) in N.LENGTH_AXES else Dimension.ANGLE
+
+    def _si(self, v, dim: Dimension, what: str, span):
+        try:
+            return V.as_si(v, dim, self.unit, what)
+        except V.ValueFault as e:
+            raise self._fault(str(e), span) from None
+
+    def _resolve(self, cond: T.ForceCondition, local: _Local | None):
+        if isinstance(cond, T.ForceTest):
+            self._tick(cond)
+            force = self._world_force(cond.force, local, cond.span)[0]
+            t = self._si(self._eval(cond.threshold), Dimension.FORCE, f"the threshold of {cond.force}", cond.span)
+            return ForceTest(force, cond.op, t)
+        if isinstance(cond, T.ForceNot):
+            return NoneOf(self._resolve(cond.item, local))
+        items = tuple(self._resolve(i, local) for i in cond.items)
+        return AllOf(items) if isinstance(cond, T.ForceAnd) else AnyOf(items)
+
+    def _world_force(self, force: str, local: _Local | None, span) -> tuple[str, int]:
+        axis = N.FORCE_AXIS[N.canonical_force(force)]
+        world, sign = (axis, 1) if local is None else local.to_manipulator(axis)
+        return N.AXIS_FORCE[world], sign
+
+    def _axis_motion(self, node: T.Motion, local: _Local | None, comply: dict[str, float]) -> tuple[AxisMotion, str, int]:
+        self._tick(node)
+        axis = N.canonical_axis(node.axis)
+        world, sign = self._manipulator_axis(axis, local, node.span)
+        dim = self._dimension(axis)
+        displacement = None
+        if node.amount is not None:
+            amount = self._si(self._eval(node.amount), dim, f"the amount of {node.verb} {node.axis}", node.span)
+            if node.verb == "MOVE":
+                amount = amount - self._local_position(axis, local)
+            displacement = sign * amount
+        guard = None
+        push = None
+        direction = 1 if displacement is None or displacement >= 0 else -1
+        if node.mode == "WHILE":
+            guard = self._resolve(node.condition, local)
+        elif node.mode == "WITH":
+            tests = (node.condition,) if isinstance(node.condition, T.ForceTest) else node.condition.items
+            own = N.AXIS_FORCE[axis]
+            for t in tests:
+                self._tick(t)
+                value = self._si(self._eval(t.threshold), Dimension.FORCE, f"the force {t.force}", t.span)
+                if N.canonical_force(t.force) == own:
+                    push = abs(value)
+                    if displacement is None:
+                        if value == 0:
+                            raise self._fault(f"expected a force other than 0 to push {node.axis} to, found {value}", t.span)
+                        direction = sign * (1 if value > 0 else -1)
+                    continue
+                other, fsign = self._world_force(t.force, local, t.span)
+                other_axis = N.FORCE_AXIS[other]
+                self._manipulator_axis(other_axis, None, t.span)
+                target = fsign * value
+                if other_axis in comply and comply[other_axis] != target:
+                    raise self._fault(f"expected one force for {other_axis} to hold, found {comply[other_axis]} and {target}", t.span)
+                comply[other_axis] = target
+        return AxisMotion(world, displacement, direction, guard, push), axis, sign
+
+    def _emergency_stop(self, span) -> float:
+        e = self._si(self._lookup("EMERGENCY-STOP", span), Dimension.FORCE, "EMERGENCY-STOP", span)
+        if not e > 0:
+            raise self._fault(f"expected a positive EMERGENCY-STOP, found {e} N", span)
+        return e
+
+    def _execute(self, node, motions: tuple[T.Motion, ...]):
+        local = self._local(node.span)
+        comply: dict[str, float] = {}
+        parts = [self._axis_motion(m, local, comply) for m in motions]
+        driven = {p[0].axis for p in parts}
+        clash = driven & set(comply)
+        if clash:
+            raise self._fault(f"expected an axis to move or to comply, found {', '.join(sorted(clash))} asked to do both", node.span)
+        command = MotionCommand(tuple(p[0] for p in parts), self._emergency_stop(node.span), comply)
+        try:
+            result = self.backend.execute(command)
+        except MotionRejected as e:
+            raise self._fault(f"{self.backend.name} refused {_short(node)}: {e.message}", node.span) from None
+        displacements = {}
+        for local_axis in N.AXES:
+            world, sign = (local_axis, 1) if local is None else local.to_manipulator(local_axis)
+            d = result.displacement(world)
+            if d:
+                displacements[local_axis] = sign * d
+        record = MotionRecord(node.span, expression_text(node), command, result, displacements)
+        self.trace.append(record)
+        self._last = record
+        self.time += result.duration
+        if self.time > self.options.max_time:
+            raise self._limit(
+                f"stopped after {self.time:.6g} s of simulated time (the bound is {self.options.max_time:g} s) "
+                f"while executing {_short(node)}",
+                "time",
+                node.span,
+            )
+        return True
+
+    def _motion(self, node: T.Motion):
+        return self._execute(node, (node,))
+
+    def _simult(self, node: T.Simult):
+        self._tick(node)
+        return self._execute(node, node.motions)
+
+    def _contact(self, node: T.Contact):
+        self._tick(node)
+        dim = self._dimension(node.axis)
+        lo = self._si(self._eval(node.low), dim, "the minimum of CONTACT?", node.span)
+        hi = self._si(self._eval(node.high), dim, "the maximum of CONTACT?", node.span)
+        last = self._last
+        if last is None or not last.result.termination.is_contact:
+            return False
+        d = last.displacements.get(N.canonical_axis(node.axis), 0.0)
+        return min(lo, hi) <= d <= max(lo, hi)
+
+    def _gethf(self, node: T.GetHF):
+        self._tick(node)
+        local = self._local(node.span)
+        if node.name in N.POSITION_READINGS:
+            axis = N.POSITION_READINGS[node.name]
+            return V.Quantity(self._local_position(axis, local), self._dimension(axis))
+        force, sign = self._world_force(node.name, local, node.span)
+        return V.Quantity(sign * self.backend.forces().of(force), Dimension.FORCE)
+
+
+def _short(node) -> str:
+    text = expression_text(node)
+    return text if len(text) <= 70 else text[:67] + "..."
+
+
+def run_program(program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions()) -> RunResult:
+    """Check ``program`` against ``backend``'s manipulator, then run it.
+
+    Raises :class:`~lama.llama.errors.LlamaSyntaxError` (exit 2) when the check
+    fails, before anything moves; :class:`~lama.llama.errors.ProgramError` for
+    the program's ERROR and :class:`~lama.llama.errors.LimitExceeded` for a
+    bound (both :class:`~lama.llama.errors.LlamaRuntimeError`, exit 1).
+    """
+    if options.check:
+        check_program(program, backend.axes, backend.name)
+    return Interpreter(program, backend, options).run()
+
+
+__all__ = [
+    "DEFAULT_EMERGENCY_STOP",
+    "DEFAULT_MAX_DEPTH",
+    "DEFAULT_MAX_STEPS",
+    "DEFAULT_MAX_TIME",
+    "REFF_AXIS_EPS",
+    "Interpreter",
+    "MotionRecord",
+    "RunOptions",
+    "RunResult",
+    "run_program",
+]

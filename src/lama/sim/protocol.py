@@ -1,0 +1,368 @@
+"""The manipulator interface LLAMA runs on (thesis appendix 1, V.3.2; DESIGN.md 9, 10).
+
+A backend (the kinematic one in :mod:`lama.sim.kinematic`, a physical one
+later) is anything with the :class:`ManipulatorBackend` shape: its axes and
+their limits, the rotations it has, its positions, its force readings, and one
+method, :meth:`ManipulatorBackend.execute`, that makes one motion statement
+(a single axis motion or a SIMULT group) and returns a frozen
+:class:`MotionResult`.
+
+This module is plain values and one Protocol; it imports nothing of the
+interpreter, so a backend does not depend on the language, and the
+interpreter (:mod:`lama.llama.interpreter`) depends only on this module of
+``lama.sim``.
+
+Conventions (SI: metres, radians, newtons, newton-metres):
+
+- Axes are named as in :mod:`lama.llama.names`: hand ``X Y Z`` (the table's
+  axes), rotations ``RX RY R`` (``R`` is the rotation about z, the thesis's
+  ``RZ``), grip ``G`` (the opening between the fingers), vise ``VRX VRY VRZ``
+  and ``VG``.  The Little Robot has ``X Y Z R G VRY VG`` (thesis I.1,
+  appendix 1).
+- A force reading is the force (or torque) *the manipulator exerts* on what it
+  touches, along (or about) the axis's positive direction, so pushing down on
+  the table reads a negative ZFORCE.  The grip's ``g`` and the vise grip's
+  ``vg`` read the squeeze: positive when the fingers (jaws) press on something.
+- In a guard (WHILE) and in the force a driven axis pushes to, a test reads the
+  *magnitude* of its force: the thesis writes one positive threshold for a
+  motion in either direction ("(CHANGE Y BY "y" WHILE (YFORCE < "detect-contact"))"
+  with y of either sign, V.4).  The force an axis is told to *hold* while
+  another moves (``comply``) is signed: the direction it presses in.
+- Every motion ends by POSITION (it reached its target), FORCE (a force test
+  or the emergency stop ended it) or TIME (it stalled against something
+  without any test ending it, and was aborted after the stall time; thesis
+  V.3.2: "a motion is aborted after a time greater than a global threshold
+  elapses without perceptible motion").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from types import MappingProxyType
+from typing import Mapping, Protocol, Union, runtime_checkable
+
+from lama.errors import LamaError
+from lama.geometry.frame import Frame
+
+#: Two force readings within this (newtons, or newton-metres for torques) are
+#: equal, for the ``=`` tests of LLAMA (Inoue's "(?FX)": "the actual force ... is
+#: within some global value of the force destination", thesis V.1.1).  A new
+#: tolerance of this package (to be moved to :mod:`lama.tolerances`).
+FORCE_EQ_TOL = 0.01
+
+
+class Termination(Enum):
+    """How a motion ended (thesis V.3.2)."""
+
+    POSITION = "POSITION"
+    FORCE = "FORCE"
+    TIME = "TIME"
+
+    @property
+    def is_contact(self) -> bool:
+        """FORCE and TIME "indicate a contact occurred" (V.3.2)."""
+        return self is not Termination.POSITION
+
+
+#: Force name -> the field of :class:`Forces` that holds it.
+FORCE_FIELDS: Mapping[str, str] = MappingProxyType(
+    {
+        "XFORCE": "x",
+        "YFORCE": "y",
+        "ZFORCE": "z",
+        "RXFORCE": "rx",
+        "RYFORCE": "ry",
+        "RFORCE": "rz",
+        "RZFORCE": "rz",
+        "GFORCE": "g",
+        "VRXFORCE": "vrx",
+        "VRYFORCE": "vry",
+        "VRZFORCE": "vrz",
+        "VGFORCE": "vg",
+    }
+)
+
+#: Axis -> its force's field in :class:`Forces`.
+AXIS_FIELD: Mapping[str, str] = MappingProxyType(
+    {"X": "x", "Y": "y", "Z": "z", "RX": "rx", "RY": "ry", "R": "rz", "G": "g", "VRX": "vrx", "VRY": "vry", "VRZ": "vrz", "VG": "vg"}
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Forces:
+    """One reading: the wrist's six-axis force/torque (``x y z`` newtons, ``rx ry
+    rz`` newton-metres, table axes, about the hand's origin between the
+    fingertips), the grip's squeeze ``g`` and the vise's torques and squeeze."""
+
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+    rx: float = 0.0
+    ry: float = 0.0
+    rz: float = 0.0
+    g: float = 0.0
+    vrx: float = 0.0
+    vry: float = 0.0
+    vrz: float = 0.0
+    vg: float = 0.0
+
+    def of(self, name: str) -> float:
+        """The reading called ``name`` (``XFORCE``, ``RFORCE``, ``GFORCE`` ...)."""
+        return getattr(self, FORCE_FIELDS[name])
+
+    def of_axis(self, axis: str) -> float:
+        """The force along or about ``axis``."""
+        return getattr(self, AXIS_FIELD[axis])
+
+    def wrist(self) -> tuple[float, float, float, float, float, float]:
+        """The six-axis reading (fx, fy, fz, tx, ty, tz)."""
+        return (self.x, self.y, self.z, self.rx, self.ry, self.rz)
+
+    def largest(self) -> float:
+        """The largest magnitude of any reading."""
+        return max(abs(self.x), abs(self.y), abs(self.z), abs(self.rx), abs(self.ry), abs(self.rz),
+                   abs(self.g), abs(self.vrx), abs(self.vry), abs(self.vrz), abs(self.vg))
+
+
+ZERO_FORCES = Forces()
+
+
+# --- force conditions, resolved to numbers ----------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class ForceTest:
+    """``|reading| op threshold`` (``op`` one of ``< > = <= >=``; ``=`` within
+    :data:`FORCE_EQ_TOL`)."""
+
+    force: str
+    op: str
+    threshold: float
+
+    def holds(self, forces: Forces) -> bool:
+        v = abs(forces.of(self.force))
+        t = self.threshold
+        op = self.op
+        if op == "<":
+            return v < t
+        if op == ">":
+            return v > t
+        if op == "<=":
+            return v <= t
+        if op == ">=":
+            return v >= t
+        return abs(v - t) <= FORCE_EQ_TOL
+
+    def forces(self) -> tuple[str, ...]:
+        return (self.force,)
+
+
+@dataclass(frozen=True, slots=True)
+class AllOf:
+    items: tuple["Condition", ...]
+
+    def holds(self, forces: Forces) -> bool:
+        return all(i.holds(forces) for i in self.items)
+
+    def forces(self) -> tuple[str, ...]:
+        return tuple(f for i in self.items for f in i.forces())
+
+
+@dataclass(frozen=True, slots=True)
+class AnyOf:
+    items: tuple["Condition", ...]
+
+    def holds(self, forces: Forces) -> bool:
+        return any(i.holds(forces) for i in self.items)
+
+    def forces(self) -> tuple[str, ...]:
+        return tuple(f for i in self.items for f in i.forces())
+
+
+@dataclass(frozen=True, slots=True)
+class NoneOf:
+    """NOT of one condition."""
+
+    item: "Condition"
+
+    def holds(self, forces: Forces) -> bool:
+        return not self.item.holds(forces)
+
+    def forces(self) -> tuple[str, ...]:
+        return self.item.forces()
+
+
+Condition = Union[ForceTest, AllOf, AnyOf, NoneOf]
+
+
+def thresholds(cond: "Condition") -> tuple[ForceTest, ...]:
+    """Every test inside ``cond``."""
+    if isinstance(cond, ForceTest):
+        return (cond,)
+    if isinstance(cond, NoneOf):
+        return thresholds(cond.item)
+    return tuple(t for i in cond.items for t in thresholds(i))
+
+
+# --- commands and results ---------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class AxisMotion:
+    """One axis of a motion statement, in the manipulator's own axes.
+
+    ``displacement`` is the relative move (signed); None for a force-driven
+    motion with no distance (it pushes in ``direction`` at most to the axis's
+    limit).  ``guard`` (WHILE) keeps the axis moving only while it holds.
+    ``push`` (WITH on this axis's own force) makes the axis push until its
+    force's magnitude reaches ``push``; the displacement is then a maximum.
+    """
+
+    axis: str
+    displacement: float | None
+    direction: int = 1
+    guard: Condition | None = None
+    push: float | None = None
+
+    def __post_init__(self):
+        if self.direction not in (1, -1):
+            raise ValueError(f"expected a direction of 1 or -1, found {self.direction}")
+        if self.displacement is None and self.push is None:
+            raise ValueError("expected a displacement, or a force to push to")
+
+
+@dataclass(frozen=True)
+class MotionCommand:
+    """One motion statement: its axes together (SIMULT) and what bounds them.
+
+    ``comply`` maps an axis that is not moved to the signed force it must hold
+    while the others move (WITH (YFORCE = 0.): Y complies, carrying no force).
+    ``emergency_stop`` bounds the magnitude of the wrist's readings and of the
+    moving axes' own: no motion is unguarded (LANGUAGE.md 8).
+    """
+
+    motions: tuple[AxisMotion, ...]
+    emergency_stop: float
+    comply: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "comply", MappingProxyType(dict(self.comply)))
+        if not self.motions:
+            raise ValueError("expected at least one axis in a motion")
+        axes = [m.axis for m in self.motions]
+        if len(set(axes)) != len(axes):
+            raise ValueError(f"expected each axis once in a motion, found {axes}")
+        both = set(axes) & set(self.comply)
+        if both:
+            raise ValueError(f"expected an axis either moved or complying, found {sorted(both)} both")
+        if not self.emergency_stop > 0:
+            raise ValueError(f"expected a positive emergency stop, found {self.emergency_stop}")
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        return tuple(m.axis for m in self.motions)
+
+
+@dataclass(frozen=True)
+class MotionResult:
+    """How one motion statement ended (thesis V.3.2).
+
+    ``displacements``: how far each axis moved (the driven ones and any that
+    complied), signed; ``forces``: the reading at the end; ``duration``:
+    seconds of (simulated) time it took; ``contacts``: names of what the
+    moving solids touch at the end, for reports.
+    """
+
+    termination: Termination
+    displacements: Mapping[str, float]
+    forces: Forces
+    duration: float
+    contacts: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "displacements", MappingProxyType(dict(self.displacements)))
+
+    def displacement(self, axis: str) -> float:
+        """How far ``axis`` moved (0 for an axis the motion did not move)."""
+        return self.displacements.get(axis, 0.0)
+
+
+class MotionRejected(LamaError):
+    """The backend refuses a command before moving anything (a target beyond an
+    axis's reach, a combination it cannot model); ``axis`` names the axis at fault."""
+
+    def __init__(self, message: str, axis: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.axis = axis
+
+
+@runtime_checkable
+class ManipulatorBackend(Protocol):
+    """What LLAMA needs of a manipulator (thesis appendix 1)."""
+
+    @property
+    def name(self) -> str:
+        """The manipulator's name (LITTLE-ROBOT)."""
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        """The axes it has (canonical names, :data:`lama.llama.names.AXES`)."""
+
+    @property
+    def rotations(self) -> tuple[str, ...]:
+        """The rotation axes among them (the Little Robot: R and VRY)."""
+
+    @property
+    def accuracy(self) -> float:
+        """Positioning error, metres (thesis I.1: 0.005 in at best)."""
+
+    @property
+    def resolution(self) -> float:
+        """Smallest step, metres (thesis I.1: about 0.001 in)."""
+
+    def limits(self, axis: str) -> tuple[float, float]:
+        """The least and greatest position of ``axis``."""
+
+    def position(self, axis: str) -> float:
+        """The present position of ``axis``."""
+
+    def positions(self) -> Mapping[str, float]:
+        """Every axis's position."""
+
+    def forces(self) -> Forces:
+        """The present force reading."""
+
+    def hand_pose(self) -> Frame:
+        """The hand's frame in the table's (the thesis's ARM-REFF)."""
+
+    def execute(self, command: MotionCommand) -> MotionResult:
+        """Make one motion; raise :class:`MotionRejected` before moving if it cannot."""
+
+
+def little_robot_axes(manipulator) -> tuple[str, ...]:
+    """The canonical axes of a :class:`lama.spatial.world.Manipulator` (``RZ`` read as ``R``)."""
+    return tuple("R" if a == "RZ" else a for a in manipulator.axes)
+
+
+__all__ = [
+    "AXIS_FIELD",
+    "AllOf",
+    "AnyOf",
+    "AxisMotion",
+    "Condition",
+    "FORCE_EQ_TOL",
+    "FORCE_FIELDS",
+    "ForceTest",
+    "Forces",
+    "ManipulatorBackend",
+    "MotionCommand",
+    "MotionRejected",
+    "MotionResult",
+    "NoneOf",
+    "Termination",
+    "ZERO_FORCES",
+    "little_robot_axes",
+    "thresholds",
+]

@@ -1,0 +1,355 @@
+"""The LLAMA interpreter: LISP semantics, errors, bounds, and the commands it sends."""
+
+import math
+
+import pytest
+
+from lama.errors import LamaUserError
+from lama.llama import (
+    LimitExceeded,
+    LlamaRuntimeError,
+    LlamaSyntaxError,
+    ProgramError,
+    RunOptions,
+    check_program,
+    read_program,
+    run_program,
+)
+from lama.llama.interpreter import DEFAULT_EMERGENCY_STOP
+from lama.llama.values import Quantity, Reff
+from lama.sim.protocol import AllOf, ForceTest, Termination
+from lama.units import Dimension
+
+from .fakes import ScriptedBackend, contact
+
+INCH = 0.0254
+OUNCE = 0.27801385095378
+
+
+def run(text, backend=None, **options):
+    backend = backend or ScriptedBackend()
+    return run_program(read_program(text, "t.llama"), backend, RunOptions(**options)), backend
+
+
+def value(text, **kw):
+    return run(text, **kw)[0].value
+
+
+# --- LISP -------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("(SETQ A 2) (SETQ B (* A 3)) (+ A B)", 8),
+        ("(- 10 1 2)", 7),
+        ("(- 4)", -4),
+        ("(/ 6 3)", 2),
+        ("(/ 1 4)", 0.25),
+        ("(* 1.5 2)", 3.0),
+        ("(+ PI/2 PI/2)", math.pi),
+        ("(< 1 2)", True),
+        ("(>= 2 3)", False),
+        ("(<= 2 2)", True),
+        ("(= 2 2.0)", True),
+        ('(= "A" "A")', True),
+        ("(NOT NIL)", True),
+        ("(NOT 0)", False),  # only NIL is false
+        ("(AND 1 2)", 2),
+        ("(AND)", True),
+        ("(OR NIL 3 (ERROR \"never\"))", 3),
+        ("(AND 1 NIL (ERROR))", False),
+        ("(OR)", False),
+        ("(COND (NIL 1) ((< 2 1) 2) (T 3 4))", 4),
+        ("(COND ((+ 1 2)))", 3),
+        ("(COND (NIL 1))", False),
+        ("()", False),
+    ],
+)
+def test_lisp_forms_evaluate_to_their_values(text, expected):
+    v = value(text)
+    assert v == expected and type(v) is type(expected)
+
+
+def test_quantities_carry_units_through_arithmetic_and_comparisons():
+    assert value("(+ (INCH 1) 1)") == Quantity(2 * INCH, Dimension.LENGTH)
+    assert value("(UNITS MM) (+ (INCH 1) 1)") == Quantity(INCH + 0.001, Dimension.LENGTH)
+    assert value("(/ (INCH 2) (INCH 1))") == 2.0
+    assert value("(* 2 (OUNCE 1))") == Quantity(2 * OUNCE, Dimension.FORCE)
+    assert value("(- (DEGREE 180))") == Quantity(-math.pi, Dimension.ANGLE)
+    assert value("(< (INCH 1) 2)") is True
+    assert value("(> (DEGREE 90) 1)") is True  # 1 radian < pi/2
+
+
+@pytest.mark.parametrize(
+    "text, line, column, message",
+    [
+        ("(SETQ A 1)\n  (+ (INCH 1) (DEGREE 1))", 2, 3, "expected terms of one dimension for +, found angle and length"),
+        ("(/ 1 0)", 1, 1, "expected a divisor other than 0"),
+        ("(* (INCH 1) (INCH 1))", 1, 1, "at most one factor with a unit"),
+        ('(+ 1 "A")', 1, 1, "expected numbers or quantities for +, found the string 'A'"),
+        ("(F) (DEFUN F () B) (SETQ B 1)", 1, 17, "expected B to have a value"),
+        ("(CHANGE X BY (DEGREE 1))", 1, 1, "expected a length for the amount of CHANGE X, found an angle"),
+        ("(CHANGE X BY 1 WHILE (XFORCE < (INCH 1)))", 1, 22, "expected a force for the threshold of XFORCE"),
+        ("(ATTACH TABLE ARM)", 1, 1, "expected a reff made by REFF"),
+        ("(SETQ LOCAL-REFF 3) (CHANGE X BY 0.1)", 1, 21, "expected LOCAL-REFF to be a reff"),
+    ],
+)
+def test_runtime_faults_are_located_runtime_errors(text, line, column, message):
+    with pytest.raises(LlamaRuntimeError) as info:
+        run(text)
+    e = info.value
+    assert not isinstance(e, LamaUserError)  # exit 1, not 2
+    assert message in e.message
+    assert (e.span.line, e.span.column) == (line, column), e.render()
+    assert e.render().startswith(f"t.llama:{line}:{column}: ")
+
+
+def test_defun_with_arguments_recursion_and_calls_before_the_definition():
+    text = """
+    (FACT 10)
+    (DEFUN FACT (N) (COND ((< N 2) 1) (T (* N (FACT (- N 1))))))
+    (DEFUN ADD3 (A B C) (+ A (+ B C)))
+    (SETQ R (LIST2 (FACT 5) (ADD3 1 2 3)))
+    (DEFUN LIST2 (A B) (+ (* 1000 A) B))
+    R
+    """
+    assert value(text) == 120006
+    assert value("(DEFUN FACT (N) (COND ((< N 2) 1) (T (* N (FACT (- N 1)))))) (FACT 10)") == 3628800
+
+
+def test_variables_are_dynamically_scoped_and_setq_assigns_the_innermost_binding():
+    assert value("(DEFUN G () A) (DEFUN F (A) (G)) (F 5)") == 5
+    assert value("(SETQ A 1) (DEFUN F (A) (SETQ A 2) A) (F 0)") == 2
+    assert value("(SETQ A 1) (DEFUN F (A) (SETQ A 2) A) (F 0) A") == 1
+    assert value("(DEFUN F () (SETQ NEW 7)) (F) NEW") == 7
+
+
+def test_prog_loops_with_go_and_returns_with_return():
+    total = """
+    (PROG (I SUM)
+      (SETQ I 0) (SETQ SUM 0)
+      LOOP
+      (COND ((> I 9) (RETURN SUM)))
+      (SETQ I (+ I 1))
+      (SETQ SUM (+ SUM I))
+      (GO LOOP))
+    """
+    assert value(total) == 55
+    assert value("(PROG (A) (SETQ A 1))") is False  # falling off the end
+    assert value("(PROG (A) (RETURN A))") is False  # PROG variables start as NIL
+    assert value("(SETQ A 5) (PROG (A) (SETQ A 1)) A") == 5  # PROG variables are its own
+    nested = "(PROG () (SETQ X (PROG () (RETURN 1))) (RETURN (+ X 1)))"
+    assert value(nested) == 2
+    skip = "(PROG () (GO END) (ERROR \"skipped\") END (RETURN 9))"
+    assert value(skip) == 9
+
+
+def test_error_stops_the_program_with_its_message_and_position():
+    backend = ScriptedBackend()
+    text = '(CHANGE X BY 0.1)\n(SETQ A 1)\n  (COND ((= A 1) (ERROR "the pin missed the hole")))\n(CHANGE X BY 0.2)'
+    with pytest.raises(ProgramError) as info:
+        run(text, backend)
+    e = info.value
+    assert e.reason == "the pin missed the hole"
+    assert "ERROR: the pin missed the hole" in e.render()
+    assert (e.span.line, e.span.column) == (3, 18)
+    assert len(e.trace) == 1 and len(backend.commands) == 1  # the motion after never ran
+    assert not isinstance(e, LamaUserError)
+    with pytest.raises(ProgramError, match="ERROR called"):
+        run("(ERROR)")
+    with pytest.raises(ProgramError, match="the number 3"):
+        run("(ERROR (+ 1 2))")
+
+
+def test_the_step_bound_stops_an_infinite_loop_naming_the_statement():
+    text = "(SETQ A 1)\n(PROG ()\n  LOOP\n  (SETQ A (+ A 1))\n  (GO LOOP))"
+    with pytest.raises(LimitExceeded) as info:
+        run(text, max_steps=1000)
+    e = info.value
+    assert e.limit == "steps" and e.steps == 1001
+    assert "stopped after 1000 steps" in e.message
+    assert (e.span.line, e.span.column) in {(4, 3), (4, 11), (5, 3)}
+    assert e.render().startswith(f"t.llama:{e.span.line}:{e.span.column}: ")
+    assert not isinstance(e, LamaUserError)
+    # The bound counts compound forms: a program well inside it finishes.
+    finite = "(SETQ I 0) (PROG () L (SETQ I (+ I 1)) (COND ((< I 10) (GO L))))"
+    assert run(finite, max_steps=1000)[0].steps < 1000
+
+
+def test_the_depth_bound_stops_infinite_recursion():
+    with pytest.raises(LimitExceeded) as info:
+        run("(DEFUN F (N) (F (+ N 1)))\n(F 0)", max_depth=50)
+    assert info.value.limit == "depth" and info.value.span.line == 1
+
+
+def test_the_time_bound_stops_a_program_that_moves_forever():
+    text = "(PROG ()\n L (CHANGE X BY 0.01)\n   (CHANGE X BY -0.01)\n   (GO L))"
+    with pytest.raises(LimitExceeded) as info:
+        run(text, ScriptedBackend(duration=1.0), max_time=10.5)
+    e = info.value
+    assert e.limit == "time" and len(e.trace) == 11 and e.time == 11.0
+    assert (e.span.line, e.span.column) == (2, 4)  # the eleventh motion is a CHANGE X BY 0.01
+
+
+# --- motions as commands ------------------------------------------------------------------------
+
+
+def test_a_guarded_motion_becomes_one_command_with_its_guard_and_the_emergency_stop():
+    result, b = run("(SETQ DETECT-CONTACT (OUNCE 4))\n(CHANGE X BY 0.35 WHILE (XFORCE < DETECT-CONTACT))")
+    (cmd,) = b.commands
+    (m,) = cmd.motions
+    assert m.axis == "X" and m.displacement == pytest.approx(0.35 * INCH, rel=1e-15)
+    assert m.guard == ForceTest("XFORCE", "<", 4 * OUNCE)
+    assert cmd.emergency_stop == DEFAULT_EMERGENCY_STOP
+    assert result.trace[0].text == "(CHANGE X BY 0.35 WHILE (XFORCE < DETECT-CONTACT))"
+
+
+def test_every_motion_gets_the_emergency_stop_bound():
+    _, b = run("(CHANGE Z BY -1)\n(SETQ EMERGENCY-STOP (OUNCE 10))\n(CHANGE Z BY 1)")
+    assert [c.emergency_stop for c in b.commands] == [DEFAULT_EMERGENCY_STOP, pytest.approx(10 * OUNCE)]
+    assert all(m.guard is None for c in b.commands for m in c.motions)
+    with pytest.raises(LlamaRuntimeError, match="positive EMERGENCY-STOP"):
+        run("(SETQ EMERGENCY-STOP 0) (CHANGE Z BY 1)")
+
+
+def test_with_makes_other_axes_comply_and_the_moving_axis_push():
+    _, b = run("(CHANGE X BY 0.2 WITH (AND (YFORCE = 0.) (ZFORCE = 0.)))\n(CHANGE X WITH (XFORCE = (NEWTON -2)))")
+    first, second = b.commands
+    assert dict(first.comply) == {"Y": 0.0, "Z": 0.0} and first.motions[0].push is None
+    (m,) = second.motions
+    assert m.displacement is None and m.direction == -1 and m.push == 2.0 and not second.comply
+    with pytest.raises(LlamaRuntimeError, match="asked to do both"):
+        run("(SIMULT (CHANGE X BY 1 WITH (YFORCE = 0)) (CHANGE Y BY 1))")
+
+
+def test_units_angles_move_and_simult():
+    b = ScriptedBackend()
+    b.q["X"] = 0.01
+    run("(UNITS MM)\n(CHANGE Z BY 2)\n(CHANGE R BY (DEGREE 90))\n(CHANGE R BY 0.5)\n(MOVE X TO (INCH 1))", b)
+    z, r1, r2, x = b.commands
+    assert z.motions[0].displacement == pytest.approx(0.002)
+    assert r1.motions[0].displacement == pytest.approx(math.pi / 2) and r2.motions[0].displacement == 0.5
+    assert x.motions[0].displacement == pytest.approx(INCH - 0.01)
+    _, b = run("(SIMULT (CHANGE X BY 1) (MOVE G TO 0 WHILE (GFORCE < 5)))")
+    (cmd,) = b.commands
+    assert cmd.axes == ("X", "G") and cmd.motions[1].guard == ForceTest("GFORCE", "<", 5.0)
+
+
+def test_contact_tests_the_last_motions_termination_and_displacement():
+    script = [contact("X", 0.1 * INCH), contact("Y", -0.1 * INCH, termination=Termination.TIME)]
+    text = """
+    (SETQ BEFORE (CONTACT? X -1 1))
+    (CHANGE X BY 0.35)
+    (SETQ IN (CONTACT? X 0.0 0.35))
+    (SETQ OUT (CONTACT? X 0.2 0.35))
+    (SETQ UNMOVED (CONTACT? Z 0 0.1))
+    (CHANGE Y BY -0.3)
+    (SETQ REVERSED (CONTACT? Y 0.0 -0.3))
+    (CHANGE Z BY 0.1)
+    (SETQ AFTER-POSITION (CONTACT? Z -1 1))
+    (AND (NOT BEFORE) IN (NOT OUT) UNMOVED REVERSED (NOT AFTER-POSITION))
+    """
+    assert value(text, backend=ScriptedBackend(script=script)) is True
+
+
+def test_gethf_reads_positions_and_forces_as_quantities():
+    text = "(CHANGE Z BY -1)\n(SETQ Z1 (GETHF ZPOS))\n(SETQ F (GETHF ZFORCE))\n(SETQ G (GETHF GPOS))\n(+ Z1 0)"
+    result, b = run(text, ScriptedBackend(script=[contact("Z", -0.5 * INCH, force=-1.5)]))
+    assert result.value == Quantity(-0.5 * INCH, Dimension.LENGTH)
+    assert value("(GETHF RPOS)") == Quantity(0.0, Dimension.ANGLE)
+
+
+def test_local_reff_maps_axes_positions_and_rejects_what_the_arm_lacks():
+    text = """
+    (SETQ LOCAL-REFF (REFF (INCH (1 0 0)) (DEGREE (0 0 90)) TABLE))
+    (CHANGE X BY 0.5)
+    (CHANGE Y BY 0.25)
+    (SETQ P (GETHF YPOS))
+    """
+    result, b = run(text)
+    x, y = b.commands
+    assert x.motions[0].axis == "Y" and x.motions[0].displacement == pytest.approx(0.5 * INCH)
+    assert y.motions[0].axis == "X" and y.motions[0].displacement == pytest.approx(-0.25 * INCH)
+    # The hand is at table (-0.25, 0.5) in; in the reff at (1, 0) turned 90 degrees that is local y = 1.25 in.
+    assert result.trace[1].displacements == {"Y": pytest.approx(0.25 * INCH)}
+    assert value(text + " P") == Quantity(pytest.approx(1.25 * INCH), Dimension.LENGTH)
+    # A reff turned about y makes the local RZ the arm's RX, which it lacks: nothing moves.
+    tilted = "(SETQ LOCAL-REFF (REFF (INCH (0 0 0)) (DEGREE (0 90 0)) TABLE))\n(CHANGE X BY 1)\n(CHANGE RZ BY 0.1)"
+    b = ScriptedBackend()
+    with pytest.raises(LlamaRuntimeError, match=r"found RX \(R in LOCAL-REFF is RX") as info:
+        run(tilted, b)
+    assert info.value.span.line == 3 and len(b.commands) == 1
+    with pytest.raises(LlamaRuntimeError, match="multiples of pi/2"):
+        run("(SETQ LOCAL-REFF (REFF (INCH (0 0 0)) (DEGREE (0 0 45)) TABLE)) (CHANGE X BY 1)")
+
+
+def test_attach_keeps_a_reff_with_the_arm():
+    text = """
+    (SETQ F1 (REFF (INCH (0 0 0)) (DEGREE (0 0 0)) TABLE))
+    (SETQ F2 (REFF (INCH (0 0 0)) (DEGREE (0 0 0)) TABLE))
+    (ATTACH F1 ARM)
+    (CHANGE X BY 1)
+    (SETQ LOCAL-REFF F1) (SETQ A (GETHF XPOS))
+    (SETQ LOCAL-REFF F2) (SETQ B (GETHF XPOS))
+    (LIST2 A B)
+    (DEFUN LIST2 (A B) (AND (= A 0) (= B (INCH 1))))
+    """
+    assert value(text) is True
+    assert isinstance(value("(REFF (DEGREE (0 0 90)) (INCH (1 0 0)) ARM)"), Reff)  # either order
+    with pytest.raises(LlamaRuntimeError, match="not to be attached"):
+        run("(SETQ F (REFF (INCH (0 0 0)) (DEGREE (0 0 0)) TABLE)) (SETQ G (REFF (INCH (0 0 0)) (DEGREE (0 0 0)) F)) (ATTACH F G)")
+
+
+def test_a_refused_motion_is_a_runtime_error_at_its_statement():
+    b = ScriptedBackend(limit=0.01)
+    with pytest.raises(LlamaRuntimeError, match="FAKE-ROBOT refused") as info:
+        run("(CHANGE X BY 0.1)\n(CHANGE X BY 1)", b)
+    assert info.value.span.line == 2 and len(info.value.trace) == 1
+
+
+# --- the check before running -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "text, line, column, message",
+    [
+        ("(CHANGE Z BY 1)\n(CHANGE RX BY 0.1 WHILE (RXFORCE < 1))", 2, 1, "found RX in a CHANGE: FAKE-ROBOT has no rotation about x"),
+        ("(SIMULT (CHANGE X BY 1) (MOVE RY TO 0))", 1, 25, "found RY in a MOVE"),
+        ("(CHANGE X BY 1 WITH (RXFORCE = 0))", 1, 1, "found RX (complying to hold RXFORCE)"),
+        ("(COND ((CONTACT? VRX 0 1)))", 1, 8, "found VRX in CONTACT?"),
+        ("(GETHF RYPOS)", 1, 1, "found RY read by GETHF RYPOS"),
+        ("(FOO 1)", 1, 1, "expected a function (a builtin"),
+        ("(DEFUN F (A) A) (F 1 2)", 1, 17, "expected 1 argument to F (A), found 2"),
+        ("(DEFUN F () 1)\n(DEFUN F () 2)", 2, 1, "expected one DEFUN of F"),
+        ("(SETQ A B)", 1, 9, "found B"),
+        ("(SETQ A XFORCE)", 1, 9, "read it with (GETHF XFORCE)"),
+    ],
+)
+def test_the_check_rejects_before_anything_moves(text, line, column, message):
+    b = ScriptedBackend()
+    with pytest.raises(LlamaSyntaxError) as info:
+        run(text, b)
+    e = info.value
+    assert isinstance(e, LamaUserError)  # exit 2
+    assert message in e.message, e.message
+    assert (e.span.line, e.span.column) == (line, column)
+    assert b.commands == []
+
+
+def test_the_check_knows_bound_names_and_defers_rotations_under_a_local_reff():
+    p = read_program("(SETQ LOCAL-REFF (REFF (INCH (0 0 0)) (DEGREE (0 90 0)) TABLE)) (CHANGE RX BY 0.1)")
+    checked = check_program(p, ("X", "Y", "Z", "R"), "LITTLE-ROBOT")
+    assert checked.binds_local_reff
+    with pytest.raises(LlamaSyntaxError, match="no vise grip"):
+        check_program(read_program("(SETQ LOCAL-REFF ARM) (CHANGE VG BY 0.1)"), ("X", "Y", "Z", "R"), "LITTLE-ROBOT")
+    with pytest.raises(LlamaSyntaxError, match="found DETECT"):
+        check_program(read_program("(DEFUN F (A) (PROG (B) (SETQ B A))) (F DETECT)"))
+    assert check_program(read_program("(DEFUN F (A) (PROG (B) (SETQ B A))) (F EMERGENCY-STOP)")).defuns.keys() == {"F"}
+
+
+def test_a_combined_guard_is_sent_as_one_condition():
+    _, b = run("(CHANGE Z BY -1 WHILE (AND (ZFORCE < 1) (OR (XFORCE < 2) (NOT (YFORCE > 3)))))")
+    guard = b.commands[0].motions[0].guard
+    assert isinstance(guard, AllOf) and len(guard.items) == 2
+    assert guard.forces() == ("ZFORCE", "XFORCE", "YFORCE")

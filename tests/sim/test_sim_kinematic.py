@@ -1,0 +1,195 @@
+"""The kinematic backend's own model: the world it updates, pushing, compliance
+limits, the vise, what it refuses, and its stop-force rule."""
+
+import math
+
+import numpy as np
+import pytest
+
+from lama.errors import LamaModelError
+from lama.llama import LlamaRuntimeError, read_program, run_program
+from lama.sim import kinematic as K
+from lama.sim.kinematic import KinematicBackend
+from lama.sim.protocol import (
+    AxisMotion,
+    Forces,
+    ForceTest,
+    MotionCommand,
+    MotionRejected,
+    Termination,
+)
+
+from .cell import INCH, inches, world
+
+RES = 0.001 * INCH
+PREAMBLE = "(SETQ DETECT-CONTACT (OUNCE 4))\n(SETQ GRIP-FORCE (NEWTON 5))\n"
+
+
+def run(program, **start):
+    backend = KinematicBackend(world(), inches(**start))
+    return backend, run_program(read_program(PREAMBLE + program, "k.llama"), backend)
+
+
+def test_a_held_part_moves_with_the_hand_in_the_world_and_stays_where_it_is_released():
+    program = """
+    (CHANGE Z BY -2.7)
+    (MOVE G TO 0 WHILE (GFORCE < GRIP-FORCE))
+    (CHANGE Z BY 1)
+    (CHANGE Y BY 0.5)
+    (CHANGE G BY 0.2)
+    (CHANGE Z BY 1)
+    """
+    b, _ = run(program, Z=3)
+    block = b.world.parts["BLOCK"]
+    assert block.holder is None and b.held() == ()
+    np.testing.assert_allclose(block.pose.translation, [0.0, 0.5 * INCH, 1.4 * INCH], atol=1e-12)
+    assert world().parts["BLOCK"].pose.translation[2] == pytest.approx(0.4 * INCH)  # the cell itself is unchanged
+    b, _ = run(program.rsplit("(CHANGE G", 1)[0], Z=3)
+    assert b.held() == ("BLOCK",) and b.world.parts["BLOCK"].holder == "HAND"
+
+
+def test_closing_off_centre_pushes_the_part_to_the_middle_of_the_grip():
+    b, r = run("(CHANGE Z BY -2.7)\n(MOVE G TO 0 WHILE (GFORCE < GRIP-FORCE))", X=0.1, Z=3)
+    assert r.trace[1].result.termination is Termination.FORCE
+    assert b.position("G") == pytest.approx(1.0 * INCH, abs=RES)
+    assert b.world.parts["BLOCK"].pose.translation[0] == pytest.approx(0.1 * INCH, abs=RES)
+    assert b.held() == ("BLOCK",)
+
+
+def test_a_held_part_is_a_rigid_stop_like_the_hand():
+    # Carrying the block left into the wall: the fingers, outside the block
+    # (0.75 in from the hand's axis), meet the wall first.
+    program = "(CHANGE Z BY -2.7)\n(MOVE G TO 0 WHILE (GFORCE < GRIP-FORCE))\n(CHANGE Z BY 0.2)\n(CHANGE X BY -5 WHILE (XFORCE < DETECT-CONTACT))"
+    b, r = run(program, Z=3)
+    stop = r.trace[-1].result
+    assert stop.termination is Termination.FORCE and stop.contacts == ("WALL",)
+    assert b.position("X") == pytest.approx(-3.0 * INCH, abs=RES)
+    assert b.world.parts["BLOCK"].pose.translation[0] == pytest.approx(-3.0 * INCH, abs=RES)
+
+
+def test_compliance_does_not_pass_a_face_square_to_the_motion():
+    b, r = run("(SETQ EMERGENCY-STOP (NEWTON 6))\n(CHANGE X BY -3 WITH (AND (YFORCE = 0) (ZFORCE = 0)))", X=-2, Z=1, G=0)
+    stop = r.trace[0].result
+    assert stop.termination is Termination.FORCE and stop.forces.x == pytest.approx(-6.0)
+    assert b.position("X") == pytest.approx(-3.25 * INCH, abs=RES)
+    assert stop.displacement("Y") == 0.0 and stop.displacement("Z") == 0.0
+
+
+def test_a_pressing_axis_with_nothing_to_press_goes_to_its_limit_and_reads_zero():
+    b, r = run("(CHANGE X BY 0.5 WITH (ZFORCE = 2))", X=2, Z=1, G=0)
+    assert b.position("Z") == pytest.approx(K.DEFAULT_REACH_Z)
+    assert r.trace[0].result.forces.z == 0.0
+
+
+def test_the_vise_clamps_a_part_and_turns_it():
+    program = "(SETQ CLAMP (NEWTON 10))\n(MOVE VG TO 0 WHILE (VGFORCE < CLAMP))\n(CHANGE VRY BY (DEGREE 90))"
+    b, r = run(program, Z=3)
+    clamp, turn = r.trace
+    assert clamp.result.termination is Termination.FORCE and clamp.result.forces.vg == pytest.approx(10.0)
+    assert b.position("VG") == pytest.approx(0.8 * INCH, abs=RES)
+    part = b.world.parts["CLAMPED"]
+    assert part.holder == "VISE"
+    # Pushed against the fixed jaw (its face at y = -7 in), then turned a quarter
+    # about the vise's y axis through (0, -6, 1.5) in: its centre, 0.25 in below
+    # the axis, swings to 0.25 in toward -x.
+    assert turn.result.termination is Termination.POSITION
+    np.testing.assert_allclose(part.pose.translation, [-0.25 * INCH, -6.6 * INCH, 1.5 * INCH], atol=RES)
+    np.testing.assert_allclose(part.pose.rotation[:, 2], [1.0, 0.0, 0.0], atol=1e-9)
+    # Opening the vise lets go.
+    b2, _ = run(program + "\n(CHANGE VG BY 0.5)", Z=3)
+    assert b2.world.parts["CLAMPED"].holder is None
+
+
+def test_the_backend_refuses_what_it_cannot_do_before_moving():
+    b = KinematicBackend(world(), inches(Z=3))
+    with pytest.raises(MotionRejected, match="stay within"):
+        b.execute(MotionCommand((AxisMotion("Z", 20 * INCH),), 20.0))
+    with pytest.raises(MotionRejected, match="hand and the vise"):
+        b.execute(MotionCommand((AxisMotion("X", INCH), AxisMotion("VG", -INCH)), 20.0))
+    with pytest.raises(MotionRejected, match="rotate and grip"):
+        b.execute(MotionCommand((AxisMotion("R", 0.1), AxisMotion("G", -INCH)), 20.0))
+    with pytest.raises(MotionRejected, match="only along X, Y and Z"):
+        b.execute(MotionCommand((AxisMotion("Z", -INCH),), 20.0, {"R": 0.0}))
+    with pytest.raises(MotionRejected, match="while the hand translates"):
+        b.execute(MotionCommand((AxisMotion("R", 0.1),), 20.0, {"X": 0.0}))
+    with pytest.raises(MotionRejected, match="expected an axis"):
+        b.execute(MotionCommand((AxisMotion("RX", 0.1),), 20.0))
+    assert b.position("Z") == pytest.approx(3 * INCH)
+    # G and VG are clamped to their range instead: the fingers open fully.
+    r = b.execute(MotionCommand((AxisMotion("G", 5 * INCH),), 20.0))
+    assert r.termination is Termination.POSITION and b.position("G") == pytest.approx(1.5 * INCH)
+    # Through the interpreter a refusal is a runtime error at the statement.
+    with pytest.raises(LlamaRuntimeError, match=r"LITTLE-ROBOT refused \(CHANGE X BY 20\)"):
+        run("(CHANGE X BY 20)", Z=3)
+
+
+def test_the_hand_must_start_clear_of_the_cell():
+    with pytest.raises(LamaModelError, match="into BLOCK"):
+        KinematicBackend(world(), inches(Z=0.5, G=0))
+    with pytest.raises(LamaModelError, match="start of Z"):
+        KinematicBackend(world(), inches(Z=-1))
+
+
+def test_a_guard_false_at_the_start_stops_the_motion_before_it_moves():
+    b, r = run("(CHANGE Z BY -1 WHILE (ZFORCE > 1))", Z=3)
+    res = r.trace[0].result
+    assert res.termination is Termination.FORCE and res.displacements == {} and res.duration == 0.0
+
+
+def test_runs_are_deterministic():
+    program = "(CHANGE X BY 3 WITH (ZFORCE = 0))\n(CHANGE Z BY -0.5 WHILE (ZFORCE < DETECT-CONTACT))\n(CHANGE R BY 0.3)"
+    a, ra = run(program, X=1.5, Z=0.3, G=0)
+    b, rb = run(program, X=1.5, Z=0.3, G=0)
+    assert a.positions() == b.positions()
+    assert [t.result for t in ra.trace] == [t.result for t in rb.trace]
+
+
+def test_duration_is_travel_over_speed_plus_the_stall_time():
+    b, r = run("(CHANGE X BY -2)\n(SETQ EMERGENCY-STOP (NEWTON 1000))\n(CHANGE Z BY -3 WHILE (XFORCE < 1))", X=2, Z=3, G=0)
+    free, stall = r.trace
+    assert free.result.duration == pytest.approx(2 * INCH / K.SPEED_TRANSLATION)
+    assert stall.result.termination is Termination.TIME
+    assert stall.result.duration == pytest.approx(2.2 * INCH / K.SPEED_TRANSLATION + K.STALL_TIME, rel=1e-6)
+    assert abs(stall.result.forces.z) == pytest.approx(K.MAX_FORCE)
+
+
+@pytest.mark.parametrize(
+    "guard, coeffs, expected",
+    [
+        (ForceTest("ZFORCE", "<", 2.0), {"z": -1.0}, 2.0),
+        (ForceTest("XFORCE", "<", 2.0), {"x": math.sin(0.3), "z": -math.cos(0.3)}, 2.0 / math.sin(0.3)),
+        (ForceTest("ZFORCE", "=", 0.0), {"z": 1.0}, 0.01),  # "while no force": ends just past the tolerance
+        (None, {"z": 1.0}, 20.0),  # the emergency stop
+        (ForceTest("XFORCE", "<", 2.0), {"z": 1.0}, 20.0),  # a guard on a force that does not rise
+    ],
+)
+def test_the_stop_force_is_the_least_force_at_which_the_motion_ends(guard, coeffs, expected):
+    lam, f = K._stop_force(Forces(), coeffs, guard, {}, 20.0)
+    assert lam == pytest.approx(expected, rel=1e-9, abs=1e-9)
+    if guard is not None and guard.force == "XFORCE" and "x" in coeffs:
+        assert abs(f.x) == pytest.approx(2.0)
+    lam, f = K._stop_force(Forces(), {"z": 1.0}, None, {}, 1000.0)
+    assert lam is None and f.z == K.MAX_FORCE
+
+
+def test_compliance_finds_the_least_velocity_keeping_contacts_open():
+    u = np.array([1.0, 0.0, 0.0])
+    incline = np.array([-math.sin(0.3), 0.0, math.cos(0.3)])  # a face rising to +x
+    a = K._comply(u, [2], [incline])
+    assert a == pytest.approx([0.0, 0.0, math.tan(0.3)])
+    assert K._comply(u, [2], [np.array([-1.0, 0.0, 0.0])]) is None  # square to the motion
+    assert K._comply(u, [1, 2], [np.array([0.0, 0.0, 1.0])]) == pytest.approx([0.0, 0.0, 0.0])  # sliding on a floor
+    # A V groove along x does not stop an x motion.
+    v1, v2 = np.array([0.0, 0.6, 0.8]), np.array([0.0, -0.6, 0.8])
+    assert K._comply(u, [1, 2], [v1, v2]) == pytest.approx([0.0, 0.0, 0.0])
+
+
+def test_an_oblique_stop_pushes_along_the_faces_normal():
+    # Moving +x into the 20 degree ramp: the guard on XFORCE trips at 4 oz, and
+    # the frictionless contact pushes along the ramp's normal, so ZFORCE is
+    # XFORCE / tan(20) (downward: the ramp's face looks up and back).
+    b, r = run("(CHANGE X BY 3 WHILE (XFORCE < DETECT-CONTACT))", X=1.5, Z=0.3, G=0)
+    f = r.trace[0].result.forces
+    assert f.x == pytest.approx(4 * 0.27801385095378)
+    assert f.z == pytest.approx(-f.x / math.tan(math.radians(20)), rel=1e-6)
+    assert f.y == 0.0
