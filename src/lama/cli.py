@@ -96,6 +96,83 @@ def cmd_query(args) -> int:
     return EXIT_OK if verdict.holds else EXIT_FAILED
 
 
+def cmd_run(args) -> int:
+    """Run a LLAMA program on a backend over the cell, sampled from the seed."""
+    import time
+
+    import numpy as np
+
+    from lama.constraints.evaluate import evaluate
+    from lama.llama import read_file, run_program
+    from lama.llama.errors import LimitExceeded, LlamaRuntimeError
+    from lama.read.relations import read_relation
+    from lama.read.sexpr import parse
+
+    model, world, _ = load_world(args.cell)
+    program = read_file(args.program)
+    goals = []
+    for text in args.goal or ():
+        nodes = parse(text, "<goal>")
+        goals.extend(read_relation(n, model.unit) for n in nodes)
+    rng = np.random.default_rng(args.seed)
+    sampled = world.sampled(rng)
+    if args.backend == "physics":
+        from lama.sim.physics import PhysicsBackend
+
+        backend = PhysicsBackend(sampled, seed=args.seed)
+    else:
+        from lama.sim.kinematic import KinematicBackend
+
+        backend = KinematicBackend(sampled)
+    start = time.perf_counter()
+    outcome, message, trace = "assembled", "", ()
+    try:
+        result = run_program(program, backend)
+        trace = result.trace
+        sim_time = result.time
+    except LlamaRuntimeError as e:
+        outcome = "limit" if isinstance(e, LimitExceeded) else "error"
+        message = e.render() if hasattr(e, "render") else str(e)
+        trace = getattr(e, "trace", ())
+        sim_time = getattr(e, "time", 0.0)
+    wall = time.perf_counter() - start
+    final = backend.world
+    verdicts = [(str(g), evaluate(g, final)) for g in goals]
+    if outcome == "assembled" and not all(v.holds for _, v in verdicts):
+        outcome = "goal not met"
+    doc = {
+        "program": str(args.program), "cell": str(args.cell), "backend": args.backend, "seed": args.seed,
+        "outcome": outcome, "message": message,
+        "goals": [{"relation": t, **v.to_dict()} for t, v in verdicts],
+        "motions": len(trace), "simulated_s": sim_time, "wall_s": wall,
+    }
+    report = getattr(backend, "report", None)
+    if callable(report):
+        doc.update(report())
+    if args.trace:
+        with open(args.trace, "w") as f:
+            for rec in trace:
+                f.write(json.dumps({
+                    "statement": rec.text, "at": str(rec.span) if rec.span else None,
+                    "termination": rec.result.termination.value,
+                    "displacements": dict(rec.displacements),
+                    "forces": list(rec.result.forces.wrist()) + [rec.result.forces.g],
+                    "duration_s": rec.result.duration,
+                }) + "\n")
+    lines = [f"{outcome}: {args.program} on {args.backend} (seed {args.seed}), {len(trace)} motions, "
+             f"{sim_time:.3g} s simulated, {wall:.3g} s wall"]
+    if message:
+        lines.append("  " + message.replace("\n", "\n  "))
+    for t, v in verdicts:
+        lines.append(f"  goal {t}: {'holds' if v.holds else 'not met'} (residual {v.residual:.3g} m)"
+                     + (f" - {v.detail}" if v.detail and not v.holds else ""))
+    for key in ("penetration_m", "peak_force_n"):
+        if key in doc:
+            lines.append(f"  {key}: {doc[key]:.3g}")
+    _emit(args, doc, "\n".join(lines))
+    return EXIT_OK if outcome == "assembled" else EXIT_FAILED
+
+
 def cmd_export(args) -> int:
     from lama.geometry.mesh import export_part, mesh_volume
     from lama.read.model import load
@@ -173,6 +250,16 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("relation", metavar="RELATION", help="e.g. '(AGAINST [ROD BAR BACK] [TABLE TOP])'")
     q.add_argument("--json", action="store_true", help="print one JSON document")
     q.set_defaults(func=cmd_query)
+
+    r = sub.add_parser("run", help="run a LLAMA program on a backend over a cell (exit 1 if it does not assemble)")
+    r.add_argument("program", metavar="PROGRAM")
+    r.add_argument("--cell", required=True, help="the .lama cell the program runs in")
+    r.add_argument("--backend", choices=("kinematic", "physics"), default="kinematic")
+    r.add_argument("--seed", type=int, default=0, help="seed for the cell's declared uncertainty and sensor noise")
+    r.add_argument("--goal", action="append", metavar="RELATION", help="a relation the final state must satisfy (repeatable)")
+    r.add_argument("--trace", metavar="FILE", help="write one JSON line per motion")
+    r.add_argument("--json", action="store_true", help="print one JSON document")
+    r.set_defaults(func=cmd_run)
 
     e = sub.add_parser("export", help="write a part's exact mesh (.glb, .stl, .obj, .ply)")
     e.add_argument("file", metavar="FILE")

@@ -244,6 +244,29 @@ class World:
             n for top in [p for p, v in self.parts.items() if v.holder == holder] for n in self._carried(top)
         )
 
+    def sampled(self, rng: np.random.Generator) -> "World":
+        """A world drawn from the declared uncertainties (LANGUAGE.md 4).
+
+        Each part not attached to anything moves by a displacement uniform in
+        +-POSITION along the table's x and y, a turn uniform in +-ANGLE about
+        the vertical and, with TILT, turns uniform in +-TILT about x and y, all
+        about its own origin; attached parts follow their holders.  Seed
+        ``rng`` explicitly.
+        """
+        world = self
+        for name, placed in self.parts.items():
+            u = placed.uncertainty
+            if placed.holder is not None or (u.position == 0 and u.angle == 0 and u.tilt == 0):
+                continue
+            dx, dy = rng.uniform(-u.position, u.position, 2) if u.position > 0 else (0.0, 0.0)
+            az = rng.uniform(-u.angle, u.angle) if u.angle > 0 else 0.0
+            ax, ay = rng.uniform(-u.tilt, u.tilt, 2) if u.tilt > 0 else (0.0, 0.0)
+            turn = Frame.from_offset_angles((0.0, 0.0, 0.0), (ax, ay, az)).rotation
+            pose = placed.pose
+            new = Frame(turn @ pose.rotation, pose.translation + np.array([dx, dy, 0.0]), check=False)
+            world = world.moved(name, new)
+        return world
+
     def placed_all(self) -> dict[str, Placed]:
         out = dict(self.fixtures)
         out.update(self.parts)
