@@ -63,3 +63,27 @@ RELATION_LENGTH_EPS = 1e-6
 
 #: A relation's angles hold within this (radians).
 RELATION_ANGLE_EPS = 1e-6
+
+# --- executing LLAMA (lama.llama, lama.sim) -------------------------------------
+
+#: Two force readings within this (newtons, or newton-metres for torques) are
+#: equal, for LLAMA's ``=`` tests (Inoue's "(?FX)": "the actual force ... is
+#: within some global value of the force destination", thesis V.1.1).
+FORCE_EQ_TOL = 0.01
+
+#: How far (in each entry of the rotation matrix) LOCAL-REFF's axes may be from
+#: the table's axes permuted and signed.
+REFF_AXIS_EPS = 1e-6
+
+#: Kinematic backend: a touching pair whose distance changes slower than this
+#: fraction of the relative speed is sliding, not approaching (coal's normals at
+#: touching contacts are good to about 1e-6).
+SLOPE_EPS = 1e-5
+
+#: Kinematic backend: rotation contacts are located to within this fraction of
+#: the manipulator's RESOLUTION (the step of conservative advancement).
+PROBE_FRACTION = 0.25
+
+#: Kinematic backend: contact-normal components below this are rounded to 0, so
+#: a face-on contact reads a force along one axis only, not coal's 1e-6 noise.
+NORMAL_SNAP = 1e-5

@@ -64,6 +64,7 @@ import numpy as np
 
 from lama.errors import SourceSpan
 from lama.geometry.frame import Frame
+from lama.tolerances import REFF_AXIS_EPS
 from lama.llama import names as N
 from lama.llama import tree as T
 from lama.llama import values as V
@@ -92,9 +93,8 @@ DEFAULT_MAX_DEPTH = 100
 #: EMERGENCY-STOP when the program does not set it, newtons (about 4.5 lbf):
 #: the bound every motion has (LANGUAGE.md 8).
 DEFAULT_EMERGENCY_STOP = 20.0
-#: How far (in each entry of the rotation matrix) LOCAL-REFF's axes may be from
-#: the table's axes permuted and signed.  A new tolerance of this package.
-REFF_AXIS_EPS = 1e-6
+# REFF_AXIS_EPS (how far LOCAL-REFF may be from a signed permutation) lives in
+# lama.tolerances.
 
 _TABLE, _ARM = 0, 1
 

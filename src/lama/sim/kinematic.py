@@ -110,23 +110,14 @@ from lama.sim.protocol import (
 )
 from lama.spatial.intersection import Solid
 from lama.spatial.world import INCH, Placed, World
-from lama.tolerances import LENGTH_EPS, OVERLAP_EPS
+from lama.tolerances import LENGTH_EPS, NORMAL_SNAP, OVERLAP_EPS, PROBE_FRACTION, SLOPE_EPS
 
 # --- the model's constants (new tolerances of this package; see the module notes) ---------
 
 #: Two solids at most this far apart (metres) touch: a motion toward the other
 #: stops, a motion along it slides.  Equal to the spatial model's touching band.
 CONTACT_GAP = OVERLAP_EPS
-#: A touching pair whose distance changes slower than this fraction of the
-#: relative speed is sliding, not approaching (coal's normals at touching
-#: contacts are good to about 1e-6).
-SLOPE_EPS = 1e-5
-#: Rotations: contacts are located to within this fraction of the manipulator's
-#: RESOLUTION (the step of the conservative advancement near contact).
-PROBE_FRACTION = 0.25
-#: Components of a contact normal below this are rounded to 0 (so a face-on
-#: contact reads a force along one axis only, not coal's 1e-6 noise).
-NORMAL_SNAP = 1e-5
+# SLOPE_EPS, PROBE_FRACTION and NORMAL_SNAP: see lama.tolerances.
 #: The servo's largest force (newtons) or torque (newton-metres): a stalled
 #: motion whose tests never trip ends by TIME at this reading.
 MAX_FORCE = 50.0

@@ -44,12 +44,9 @@ from typing import Mapping, Protocol, Union, runtime_checkable
 
 from lama.errors import LamaError
 from lama.geometry.frame import Frame
+from lama.tolerances import FORCE_EQ_TOL
 
-#: Two force readings within this (newtons, or newton-metres for torques) are
-#: equal, for the ``=`` tests of LLAMA (Inoue's "(?FX)": "the actual force ... is
-#: within some global value of the force destination", thesis V.1.1).  A new
-#: tolerance of this package (to be moved to :mod:`lama.tolerances`).
-FORCE_EQ_TOL = 0.01
+# FORCE_EQ_TOL (the ``=`` of force tests) lives in lama.tolerances; re-exported here.
 
 
 class Termination(Enum):
