@@ -57,3 +57,12 @@ def test_cell_with_parts_in_each_other_exits_2_naming_both(tmp_path):
     r = lama("check", str(f))
     assert r.returncode == 2
     assert r.stderr.startswith(f"{f}:4:1:") and "ROD" in r.stderr and "PISTON-PIN" in r.stderr
+
+
+def test_path_prints_a_collision_free_path():
+    r = lama("path", "examples/piston/cell.lama", "--part", "PISTON-PIN", "--to", "3 3 0.0805", "--angles", "0 PI/2 0", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["ok"] is True
+    r = lama("path", "examples/piston/cell.lama", "--part", "NOSUCH", "--to", "3 3 0.0805")
+    assert r.returncode == 2 and "parts:" in r.stderr

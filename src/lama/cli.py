@@ -173,6 +173,32 @@ def cmd_run(args) -> int:
     return EXIT_OK if outcome == "assembled" else EXIT_FAILED
 
 
+def _pose_argument(to: str, angles: str | None, unit: str):
+    """``--to "x y z"`` (file units, or unit wrappers) and ``--angles "ax ay az"``."""
+    from lama.geometry.frame import Frame
+    from lama.read.sexpr import SList, parse
+    from lama.read.values import vector
+    from lama.units import Dimension
+
+    nodes = parse(to, "<--to>")
+    offset = vector(nodes, Dimension.LENGTH, unit, SList(tuple(nodes)))
+    rot = (0.0, 0.0, 0.0)
+    if angles:
+        anodes = parse(angles, "<--angles>")
+        rot = vector(anodes, Dimension.ANGLE, unit, SList(tuple(anodes)))
+    return Frame.from_offset_angles(offset, rot)
+
+
+def cmd_path(args) -> int:
+    from lama.paths.report import path_report
+
+    model, world, _ = load_world(args.cell)
+    goal = _pose_argument(args.to, args.angles, model.unit)
+    doc, text = path_report(world, args.part.upper(), goal, model.unit)
+    _emit(args, doc, text)
+    return EXIT_OK if doc.get("ok", True) else EXIT_FAILED
+
+
 def cmd_export(args) -> int:
     from lama.geometry.mesh import export_part, mesh_volume
     from lama.read.model import load
@@ -260,6 +286,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--trace", metavar="FILE", help="write one JSON line per motion")
     r.add_argument("--json", action="store_true", help="print one JSON document")
     r.set_defaults(func=cmd_run)
+
+    pa = sub.add_parser("path", help="a collision-free path for a part to a pose (exit 1 if none is found)")
+    pa.add_argument("cell", metavar="CELL")
+    pa.add_argument("--part", required=True, help="the part to move")
+    pa.add_argument("--to", required=True, metavar="'X Y Z'", help="the part's goal position, in the cell's unit")
+    pa.add_argument("--angles", metavar="'AX AY AZ'", help="the part's goal angles (radians, or (DEGREES ...))")
+    pa.add_argument("--json", action="store_true", help="print one JSON document")
+    pa.set_defaults(func=cmd_path)
 
     e = sub.add_parser("export", help="write a part's exact mesh (.glb, .stl, .obj, .ply)")
     e.add_argument("file", metavar="FILE")

@@ -1,0 +1,89 @@
+"""Paths for the hand and its load: collision detection and avoidance (thesis IV.7).
+
+One module per step (STYLE: a pipeline stage a module):
+
+- :mod:`~lama.paths.path` -- :class:`HandPose` (x, y, z and R, the Little Robot's
+  axes), :class:`Path` (a frozen tuple of them, its length, its check against a
+  world) and :class:`Reach`.
+- :mod:`~lama.paths.scene` -- :class:`PathScene`: the world split into what
+  moves with the hand and what it must miss.
+- :mod:`~lama.paths.segment` -- collision detection along a straight segment
+  (IV.7.1): swept volumes against the cell, collisions with names and boxes.
+- :mod:`~lama.paths.rise` -- the thesis's rise-above strategy, recursively (IV.7.2).
+- :mod:`~lama.paths.sampling` -- RRT-Connect (OMPL) where rising fails: a part
+  inside another, close-up motion (IV.7.2).
+- :mod:`~lama.paths.planner` -- :class:`PathPlanner` with :class:`PathOptions`:
+  straight, rise above, sample.
+- :mod:`~lama.paths.approach` -- the contacts the manipulator's accuracy makes
+  unavoidable near the target, with their ranges (IV.7.2, V.2.2).
+- :mod:`~lama.paths.grip` -- :class:`Grip` and a stand-in grip from above
+  until grasp choice (IV.6, :mod:`lama.grasp`) is wired in.
+- :mod:`~lama.paths.report` -- :func:`path_report` for ``lama path``.
+- :mod:`~lama.paths.kernel` -- the coal shapes and the broad phase the checks share.
+- :mod:`~lama.paths.errors` -- failures with their evidence.
+- :mod:`~lama.paths.tolerances` -- every margin, tolerance and budget.
+"""
+
+from lama.paths.approach import ApproachContacts, ContactRange, approach_contacts
+from lama.paths.errors import EndpointInCollision, NoPathFound, OutOfReach, PathPlanningError, RiseAboveFailed
+from lama.paths.grip import Grip, NoGrip, simple_top_grip
+from lama.paths.path import HandPose, Path, Reach
+from lama.paths.planner import PathOptions, PathPlanner, PlannedPath, plan_path
+from lama.paths.report import path_report
+from lama.paths.rise import Leg, clearance_height, rise_above
+from lama.paths.sampling import SamplingQuery, query_box, query_turn, rrt_connect, shortcut
+from lama.paths.scene import HAND, PathScene
+from lama.paths.segment import (
+    Collision,
+    PathCheck,
+    SegmentCheck,
+    check_path,
+    check_pose,
+    check_segment,
+    pose_blocker,
+    pose_is_clear,
+    segment_blocker,
+    segment_is_clear,
+)
+
+__all__ = [
+    "HAND",
+    "ApproachContacts",
+    "Collision",
+    "ContactRange",
+    "EndpointInCollision",
+    "Grip",
+    "HandPose",
+    "Leg",
+    "NoGrip",
+    "NoPathFound",
+    "OutOfReach",
+    "Path",
+    "PathCheck",
+    "PathOptions",
+    "PathPlanner",
+    "PathPlanningError",
+    "PathScene",
+    "PlannedPath",
+    "Reach",
+    "RiseAboveFailed",
+    "SamplingQuery",
+    "SegmentCheck",
+    "approach_contacts",
+    "check_path",
+    "check_pose",
+    "check_segment",
+    "clearance_height",
+    "path_report",
+    "plan_path",
+    "pose_blocker",
+    "pose_is_clear",
+    "query_box",
+    "query_turn",
+    "rise_above",
+    "rrt_connect",
+    "segment_blocker",
+    "segment_is_clear",
+    "shortcut",
+    "simple_top_grip",
+]

@@ -1,0 +1,127 @@
+"""What ``lama path CELL --part NAME --to POSE [--json]`` reports (thesis IV.7, IV.8).
+
+:func:`path_report` is a pure function: it plans the path of one part from where
+the cell puts it to ``goal_pose`` and returns a JSON-ready dict and the same
+facts as text.  Lengths are in the cell's unit, R in radians.  A planning
+failure is a report too (``"ok": false`` with the failure's evidence: the
+command line exits 1 on it); a mistake in the input (an unknown part) raises
+:class:`lama.errors.LamaUserError` (exit 2).
+
+The report holds, in order: the grip used (until grasp choice is wired in, the
+stand-in of :func:`lama.paths.grip.simple_top_grip` unless one is given); the
+straight segment's check -- what it hits and where, the evidence for
+avoidance; the path (method, waypoints, length, each segment's method); the
+sampling queries, if any; and the contacts the manipulator's accuracy makes
+unavoidable near the target, with their ranges, for the Feedback Planner.
+"""
+
+from __future__ import annotations
+
+from lama.errors import LamaModelError
+from lama.geometry.frame import Frame
+from lama.paths.approach import ApproachContacts, approach_contacts
+from lama.paths.errors import OutOfReach, PathPlanningError
+from lama.paths.grip import Grip, simple_top_grip
+from lama.paths.path import HandPose
+from lama.paths.planner import PathOptions, PathPlanner, PlannedPath
+from lama.paths.scene import HAND, PathScene
+from lama.paths.segment import SegmentCheck
+from lama.spatial.world import World
+from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION
+
+
+def _abbrev(unit: str) -> str:
+    return UNIT_ABBREVIATION.get(unit, unit.lower())
+
+
+def _pose_text(p: HandPose, k: float) -> str:
+    return f"({p.x * k:.4g}, {p.y * k:.4g}, {p.z * k:.4g}) R {p.r:.4g}"
+
+
+def _pose_dict(p: HandPose, k: float) -> dict:
+    return {"x": p.x * k, "y": p.y * k, "z": p.z * k, "r": p.r}
+
+
+def _straight_text(chk: SegmentCheck, u: str) -> str:
+    if chk.clear:
+        return "the straight segment is clear"
+    by: dict[tuple[str, str], int] = {}
+    for c in chk.collisions:
+        by[(c.mover, c.solid)] = by.get((c.mover, c.solid), 0) + 1
+    hits = "; ".join(f"{m} into {s} ({n} piece pair{'s' if n != 1 else ''})" for (m, s), n in by.items())
+    return f"the straight segment collides: {hits}"
+
+
+def _contacts_text(contacts: ApproachContacts, k: float, u: str) -> list[str]:
+    if not contacts.potential and not contacts.ranges:
+        return [f"no contact is unavoidable near the target at an accuracy of {contacts.accuracy * k:.4g} {u}"]
+    lines = [f"contacts unavoidable near the target (accuracy {contacts.accuracy * k:.4g} {u}):"]
+    pairs = dict.fromkeys((r.mover, r.mover_label, r.solid, r.label) for r in contacts.ranges)
+    pairs.update(dict.fromkeys((c.mover, c.mover_label, c.solid, c.label) for c in contacts.potential))
+    for m, ml, s, sl in pairs:
+        spans = []
+        for r in contacts.ranges:
+            if (r.mover, r.mover_label, r.solid, r.label) != (m, ml, s, sl):
+                continue
+            if r.axis == "APPROACH":
+                spans.append(f"on the approach from {-r.lo * k + 0.0:.4g} to {-r.hi * k + 0.0:.4g} {u} before the goal")
+            else:
+                spans.append(f"along {r.axis} from {r.lo * k:+.4g} to {r.hi * k:+.4g} {u}")
+        lines.append(f"  {m} {ml} against {s} {sl}: " + ("; ".join(spans) if spans else "within the interaction volume only"))
+    return lines
+
+
+def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INCH", *,
+                grip: Grip | None = None, options: PathOptions | None = None) -> tuple[dict, str]:
+    """Plan ``part_name``'s path to ``goal_pose`` (the part's frame in the table's)
+    and report it as (JSON-ready dict, text); see the module notes."""
+    if unit not in LENGTH_UNITS:
+        raise LamaModelError(f"expected a length unit ({', '.join(LENGTH_UNITS)}), found {unit}")
+    if part_name not in world.parts:
+        raise LamaModelError(
+            f"expected a movable part of the cell, found {part_name}; parts: {', '.join(world.parts) or 'none'}"
+        )
+    k = 1.0 / LENGTH_UNITS[unit]
+    u = _abbrev(unit)
+    doc: dict = {"part": part_name, "unit": unit, "angle_unit": "RADIAN"}
+    lines = [f"path of {part_name} (lengths in {u}, R in radians)"]
+    try:
+        g = grip if grip is not None else simple_top_grip(world, part_name)
+        placed = world.parts[part_name]
+        start = g.hand_pose(placed.pose)
+        try:
+            goal = g.hand_pose(goal_pose)
+        except ValueError as e:
+            raise OutOfReach(f"the goal needs the hand to tilt: {e}", None, ("rotation about a horizontal axis",)) from None
+        doc["grip"] = {"opening": g.opening * k, "hand_start": _pose_dict(start, k), "hand_goal": _pose_dict(goal, k),
+                       "stand_in": grip is None}
+        lines.append(f"grip: {'stand-in from above, ' if grip is None else ''}open {g.opening * k:.4g} {u}; "
+                     f"hand from {_pose_text(start, k)} to {_pose_text(goal, k)}")
+        held = world if placed.holder == HAND else world.attach(part_name, HAND)
+        scene = PathScene.of(held, start, g.opening)
+        planned: PlannedPath = PathPlanner(scene, options).plan(start, goal)
+    except PathPlanningError as e:
+        doc["ok"] = False
+        doc["error"] = e.evidence()
+        lines.append(f"no path: {e.message}")
+        if e.blocking:
+            lines.append(f"blocked by: {', '.join(e.blocking)}")
+        return doc, "\n".join(lines)
+    contacts = approach_contacts(scene, planned.path)
+    doc["ok"] = True
+    doc["path"] = planned.to_dict(unit)
+    doc["unavoidable_contacts"] = contacts.to_dict(unit)
+    lines.append(_straight_text(planned.straight, u))
+    lines.append(f"path: {planned.method}, {len(planned.path)} waypoints, {planned.path.length() * k:.4g} {u}"
+                 + (f", R turns {planned.path.turn():.4g}" if planned.path.turn() else ""))
+    for i, w in enumerate(planned.path.waypoints):
+        how = "" if i == 0 else f"  ({planned.legs[i - 1].method})"
+        lines.append(f"  {i + 1:2d} {_pose_text(w, k)}{how}")
+    for q in planned.queries:
+        lines.append(f"  RRT-Connect query: {q.status}, {q.motions_checked} motions checked, "
+                     f"{q.raw_waypoints} waypoints shortcut to {q.waypoints}")
+    lines.extend(_contacts_text(contacts, k, u))
+    return doc, "\n".join(lines)
+
+
+__all__ = ["path_report"]

@@ -1,0 +1,155 @@
+"""Shared cells and an independent checker for the path tests.
+
+The checker re-checks a path with raw coal, sharing no code with
+``lama.paths``: the hand and every part are decomposed into convex pieces
+(``lama.geometry.decompose``), handed to coal as raw ``coal.Convex`` shapes
+(their own faces as zig-zag strips), and the hand pose is interpolated here,
+linearly in x, y, z and R, at many intermediate poses of every segment.
+"""
+
+from __future__ import annotations
+
+import math
+
+import coal
+import numpy as np
+
+from lama.cli import example_path
+from lama.constraints.placement import build_world
+from lama.geometry.decompose import decompose
+from lama.geometry.frame import Frame, rot_z
+from lama.read import loads
+from lama.tolerances import OVERLAP_EPS
+
+INCH = 0.0254
+
+#: The rod-onto-pin situation of thesis IV.8 (fig. 4.20) in the piston cell's
+#: parts: the pin clamped along x in the vise, reaching through one wall of the
+#: piston (upside down, its cavity open upward) to just inside the cavity; the
+#: rod upright on the table 4 in away.
+IV8_CELL = """
+(UNITS INCH)
+(INCLUDE "parts.lama")
+(MANIPULATOR LITTLE-ROBOT (WRIST 1.0 1.0 0.8) (FINGER 0.25 0.1 0.75)
+             (MAX-OPENING 1.5) (ACCURACY 0.005) (RESOLUTION 0.001)
+             (REACH (-12 -12 0) (12 12 12)))
+(TABLE (X 24) (Y 24))
+(VISE (AT 0 0) (JAW-LENGTH 1.5) (MAX-OPENING 2.0) (OPENING 0.161))
+(PLACE PISTON-PIN (AT 0.842 0 1.5) (ANGLES 0 PI/2 0))
+(PLACE PISTON (AT 1.2 0 1.5) (ANGLES PI 0 0))
+(PLACE ROD (AT 4 0 0.578))
+"""
+
+#: A peg pushed into a blind square bore in a housing, sticking out of it along
+#: +x: lifting it straight up is blocked by the bore's roof.
+HOLE_CELL = """
+(UNITS INCH)
+(OBJECT (TYPE RECT) (X 1.0) (Y 1.0) (Z 1.0) (NAME HOUSING-BODY))
+(OBJECT (TYPE RECT-HOLE) (X 0.7) (Y 0.35) (Z 0.35) (NAME HOUSING-BORE))
+(LINK HOUSING-BORE HOUSING-BODY (OFFSET 0.2 0 0))
+(PART HOUSING HOUSING-BODY HOUSING-BORE)
+(OBJECT (TYPE RECT) (X 1.2) (Y 0.25) (Z 0.25) (NAME PEG-BAR))
+(PART PEG PEG-BAR)
+(MANIPULATOR LITTLE-ROBOT (REACH (-6 -6 0) (6 6 6)))
+(TABLE (X 12) (Y 12))
+(PLACE HOUSING (AT 0 0 0.5))
+(PLACE PEG (AT 0.5 0 0.5))
+%s
+"""
+
+#: A block on the table, a thin wall, a thin post and a small cube to carry.
+BLOCK_CELL = """
+(UNITS INCH)
+(OBJECT (TYPE RECT) (X 0.5) (Y 0.5) (Z 0.5) (NAME CUBE-BODY))
+(PART CUBE CUBE-BODY)
+(MANIPULATOR LITTLE-ROBOT (REACH (-6 -6 0) (6 6 6)))
+(TABLE (X 12) (Y 12))
+(OBSTACLE BLOCK (TYPE RECT) (X 1) (Y 1) (Z 2) (AT 0 0 1))
+(OBSTACLE WALL (TYPE RECT) (X 0.02) (Y 3) (Z 3) (AT 3 0 1.5))
+(OBSTACLE POST (TYPE RECT) (X 0.02) (Y 0.02) (Z 0.9) (AT -1.83 -1.7056 0.45))
+(PLACE CUBE (AT -2 0 0.25))
+"""
+
+
+def world_of(text: str, where: str = "piston"):
+    model = loads(text, file=str(example_path(where, "test-cell.lama")))
+    world, _ = build_world(model.cell, dict(model.parts))
+    return world
+
+
+def coal_convex(poly):
+    points = coal.StdVec_Vec3s()
+    points.extend(list(np.ascontiguousarray(poly.vertices, dtype=float)))
+    tris = coal.StdVec_Triangle()
+    for f in poly.faces:
+        left, right = 0, len(f) - 1
+        while right - left >= 2:
+            tris.append(coal.Triangle(f[left], f[left + 1], f[right]))
+            left += 1
+            if right - left >= 2:
+                tris.append(coal.Triangle(f[left], f[right - 1], f[right]))
+                right -= 1
+    return coal.Convex(points, tris)
+
+
+class RawChecker:
+    """Raw-coal overlaps of the hand and its load along sampled poses."""
+
+    def __init__(self, world, start, carried, opening):
+        hand0 = Frame(rot_z(start[3]), start[:3])
+        inv = hand0.inverse()
+        self.moving = []  # (name, local polyhedron in the hand frame)
+        for p in decompose(world.manipulator.hand(opening)).pieces:
+            self.moving.append(("HAND", p.polyhedron))
+        for name in carried:
+            placed = world.parts[name]
+            for p in decompose(placed.part).pieces:
+                self.moving.append((name, p.polyhedron.transformed(inv @ placed.pose)))
+        self.obstacles = []
+        for name, placed in world.placed_all().items():
+            if name in carried:
+                continue
+            for p in decompose(placed.part).pieces:
+                poly = p.polyhedron.transformed(placed.pose)
+                self.obstacles.append((name, coal_convex(poly), poly.vertices.min(axis=0), poly.vertices.max(axis=0)))
+        self.olo = np.array([o[2] for o in self.obstacles])
+        self.ohi = np.array([o[3] for o in self.obstacles])
+        self.shapes = [coal_convex(poly) for _, poly in self.moving]
+        self.req = coal.DistanceRequest()
+        self.req.enable_signed_distance = True
+
+    def overlaps_at(self, pose) -> list[tuple[str, str, float]]:
+        x, y, z, r = pose
+        rot = rot_z(r)
+        t = np.array([x, y, z])
+        out = []
+        for (name, poly), shape in zip(self.moving, self.shapes):
+            w = poly.vertices @ rot.T + t
+            lo, hi = w.min(axis=0), w.max(axis=0)
+            near = np.flatnonzero(np.all((np.minimum(hi, self.ohi) - np.maximum(lo, self.olo)) > OVERLAP_EPS, axis=1))
+            for j in near:
+                oname, oshape = self.obstacles[j][:2]
+                res = coal.DistanceResult()
+                d = coal.distance(shape, coal.Transform3s(rot, t), oshape, coal.Transform3s(), self.req, res)
+                if d < -OVERLAP_EPS:
+                    out.append((name, oname, -d))
+        return out
+
+    def overlaps_along(self, waypoints, step: float = 0.01 * INCH, turn_step: float = 0.01):
+        """Every overlap at poses spaced at most ``step`` (and ``turn_step`` in R)
+        along the straight segments between ``waypoints`` (tuples x, y, z, r)."""
+        out = []
+        for a, b in zip(waypoints, waypoints[1:]):
+            a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+            n = max(1, math.ceil(np.linalg.norm(b[:3] - a[:3]) / step), math.ceil(abs(b[3] - a[3]) / turn_step))
+            for i in range(n + 1):
+                out.extend(self.overlaps_at(a + (b - a) * (i / n)))
+        return out
+
+
+def raw_checker_for(scene) -> RawChecker:
+    return RawChecker(scene.world, scene.hand_pose.as_tuple(), scene.carried, scene.opening)
+
+
+def as_tuples(path):
+    return [w.as_tuple() for w in path.waypoints]

@@ -1,0 +1,158 @@
+"""The rod onto the pin (thesis IV.8, figs. 4.20 and 4.23).
+
+The pin is clamped in the vise reaching through one wall of the piston (upside
+down, its cavity open upward); the rod stands on the table 4 in away, held by
+its shaft-end with the fingers on the flat faces (the thesis's LGSET[2] there).
+The insertion starts with the rod's small end in the cavity, its hole on the
+pin's axis just beside the pin's end.  "The simplest path causes a collision
+with the piston, a path rising above the highest point on the piston is used
+instead" (fig. 4.23); "the last part of the path brings the interaction volume
+of the rod in contact with that of the pin and that of the piston" (IV.8).
+"""
+
+import json
+
+import pytest
+
+from _paths_helpers import INCH, IV8_CELL, RawChecker, as_tuples, world_of
+from lama.geometry.frame import Frame
+from lama.paths import (
+    HAND,
+    Grip,
+    PathScene,
+    approach_contacts,
+    check_segment,
+    clearance_height,
+    path_report,
+    plan_path,
+)
+from lama.paths.tolerances import RISE_CLEARANCE
+from lama.tolerances import OVERLAP_EPS
+
+#: The hand on the rod's shaft-end: 0.466 in above the bar's centre, the
+#: fingertips 0.1 in below the shaft-end's centre, closing along its axis.
+GRIP = Grip("ROD", Frame.translation_only((0.0, 0.0, 0.366 * INCH)), 0.114 * INCH)
+#: The insertion start: the small end's centre on the pin's axis (1.2, 0, 1.5) in.
+ROD_AT_INSERTION = Frame.translation_only((1.2 * INCH, 0.0, 1.944 * INCH))
+
+
+@pytest.fixture(scope="module")
+def iv8():
+    world = world_of(IV8_CELL)
+    start = GRIP.hand_pose(world.parts["ROD"].pose)
+    goal = GRIP.hand_pose(ROD_AT_INSERTION)
+    held = world.attach("ROD", HAND)
+    scene = PathScene.of(held, start, GRIP.opening)
+    planned = plan_path(scene, start, goal)
+    return world, held, scene, start, goal, planned
+
+
+def test_the_simplest_path_hits_the_piston(iv8):
+    world, held, scene, start, goal, planned = iv8
+    chk = check_segment(scene, start, goal)
+    assert "PISTON" in chk.blocking
+    assert "ROD" in chk.movers
+    assert planned.straight.blocking == chk.blocking
+    piston = [c for c in chk.collisions if c.solid == "PISTON"]
+    assert {c.label for c in piston} == {"BODY"}
+    # The evidence boxes lie inside the piston's bounds.
+    pb = scene.obstacle("PISTON").bounds()
+    for c in piston:
+        assert all(lo >= plo - 1e-9 for lo, plo in zip(c.box.lo, pb.lo))
+        assert all(hi <= phi + 1e-9 for hi, phi in zip(c.box.hi, pb.hi))
+    raw = RawChecker(held, start.as_tuple(), ("ROD",), GRIP.opening)
+    assert "PISTON" in {o for _, o, _ in raw.overlaps_along([start.as_tuple(), goal.as_tuple()], step=0.02 * INCH)}
+
+
+def test_rising_above_the_piston_clears_it(iv8):
+    world, held, scene, start, goal, planned = iv8
+    assert planned.method == "rise-above"
+    w = planned.path.waypoints
+    assert len(w) == 4
+    up, across, down = w[0:2], w[1:3], w[2:4]
+    # Rise at the start's xy, across at one height, descend at the goal's xy.
+    assert (up[1].x, up[1].y) == (start.x, start.y) and up[1].z > start.z
+    assert across[0].z == across[1].z
+    assert (down[0].x, down[0].y) == (goal.x, goal.y) and w[-1] == goal
+    # The height clears the top of the piston (the highest thing the straight
+    # path hit) by the documented margin: the rod's lowest point is that far above.
+    piston_top = scene.obstacle("PISTON").bounds().hi[2]
+    margin = RISE_CLEARANCE + held.manipulator.accuracy
+    assert across[0].z + scene.lowest == pytest.approx(piston_top + margin, abs=1e-12)
+    assert across[0].z == pytest.approx(clearance_height(scene, ("PISTON",)), abs=1e-12)
+    assert planned.check.clear
+    assert [leg.method for leg in planned.legs] == ["rise-above"] * 3
+
+
+def test_the_rise_above_path_is_clear_to_raw_coal(iv8):
+    world, held, scene, start, goal, planned = iv8
+    raw = RawChecker(held, start.as_tuple(), ("ROD",), GRIP.opening)
+    assert raw.overlaps_along(as_tuples(planned.path), step=0.01 * INCH) == []
+
+
+def test_the_path_checks_clear_against_the_world(iv8):
+    world, held, scene, start, goal, planned = iv8
+    assert planned.path.check(held).clear
+    # A rod not in the hand is an obstacle like any other: the fingers touch its
+    # shaft-end's faces (touching is not colliding), and closed further they cut it.
+    assert planned.path.check(world).clear
+    from lama.paths import Path
+    closed = Path(planned.path.waypoints, 0.1 * INCH)
+    assert closed.check(world).blocking == ("ROD",)
+    assert closed.check(world).blocked_segments == (0,)
+
+
+def test_the_last_part_of_the_path_meets_the_pin_and_the_piston(iv8):
+    world, held, scene, start, goal, planned = iv8
+    contacts = approach_contacts(scene, planned.path)
+    assert set(contacts.solids) == {"PISTON", "PISTON-PIN"}
+    acc = held.manipulator.accuracy
+    assert contacts.accuracy == acc
+    # The bar is as wide as the cavity (0.2 in): it touches both walls, so any
+    # displacement along the pin's axis (X) up to the accuracy meets the piston.
+    x = sorted((r.lo, r.hi) for r in contacts.ranges_of("PISTON", "X"))
+    assert len(x) == 2
+    # (Contact starts once the overlap is deeper than touching, OVERLAP_EPS.)
+    tol = 1.5 * OVERLAP_EPS
+    assert x[0] == pytest.approx((-acc, 0.0), abs=tol)
+    assert x[1] == pytest.approx((0.0, acc), abs=tol)
+    assert all(r.mover_label == "BAR" and r.label == "BODY" for r in contacts.ranges_of("PISTON"))
+    # Along the descent the interaction volume meets the piston from where the
+    # bar enters the cavity (0.166 in above the goal, plus the accuracy).
+    (enter,) = contacts.ranges_of("PISTON", "APPROACH")
+    assert enter.direction == pytest.approx((0.0, 0.0, -1.0))
+    assert enter.lo == pytest.approx(-(0.166 * INCH + acc), abs=tol) and enter.hi == pytest.approx(0.0, abs=1e-12)
+    # The pin: the small end's face stops 0.003 in from the pin's end, coaxial
+    # with it, so no single-axis displacement meets it (the pin enters the hole)
+    # but the interaction volume does, and so does the descent past its end.
+    assert contacts.ranges_of("PISTON-PIN", "X") == ()
+    pin = [c for c in contacts.potential if c.solid == "PISTON-PIN"]
+    assert pin and all(c.mover_label == "PIN-END-CYL" for c in pin)
+    assert all(0.0 < c.depth <= acc + 1e-9 for c in contacts.potential)
+    assert contacts.ranges_of("PISTON-PIN", "APPROACH")
+
+
+def test_the_contact_ranges_are_what_raw_coal_sees(iv8):
+    """Just inside a reported range the nominal rod overlaps the piston; just
+    outside it, it does not (raw coal, the rod moved along X at the goal)."""
+    world, held, scene, start, goal, planned = iv8
+    contacts = approach_contacts(scene, planned.path)
+    raw = RawChecker(held, start.as_tuple(), ("ROD",), GRIP.opening)
+    for r in contacts.ranges_of("PISTON", "X"):
+        inside = 0.5 * (r.lo + r.hi)
+        assert "PISTON" in {o for _, o, _ in raw.overlaps_at((goal.x + inside, goal.y, goal.z, goal.r))}
+    assert raw.overlaps_at(goal.as_tuple()) == []
+
+
+def test_the_report_of_the_iv8_path(iv8):
+    world, held, scene, start, goal, planned = iv8
+    doc, text = path_report(world, "ROD", ROD_AT_INSERTION, "INCH", grip=GRIP)
+    json.dumps(doc)
+    assert doc["ok"] is True and doc["unit"] == "INCH"
+    assert doc["path"]["method"] == "rise-above"
+    assert [round(w["z"], 3) for w in doc["path"]["waypoints"]] == [0.944, 2.849, 2.849, 2.31]
+    assert doc["path"]["straight"]["clear"] is False and "PISTON" in doc["path"]["straight"]["blocking"]
+    assert set(doc["unavoidable_contacts"]["solids"]) == {"PISTON", "PISTON-PIN"}
+    assert "PISTON" in text and "rise-above" in text and "contacts unavoidable" in text
+    # Same input, same report (the planner is deterministic).
+    assert path_report(world, "ROD", ROD_AT_INSERTION, "INCH", grip=GRIP)[0]["path"]["waypoints"] == doc["path"]["waypoints"]
