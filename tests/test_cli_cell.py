@@ -66,3 +66,14 @@ def test_path_prints_a_collision_free_path():
     assert doc["ok"] is True
     r = lama("path", "examples/piston/cell.lama", "--part", "NOSUCH", "--to", "3 3 0.0805")
     assert r.returncode == 2 and "parts:" in r.stderr
+
+
+def test_mjcf_writes_a_model_mujoco_loads(tmp_path):
+    import mujoco
+
+    out = tmp_path / "cell.xml"
+    r = lama("mjcf", "examples/piston/cell.lama", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    model = mujoco.MjModel.from_xml_path(str(out))
+    names = {model.body(i).name for i in range(model.nbody)}
+    assert any("ROD" in n for n in names) and any("PISTON" in n for n in names)

@@ -146,9 +146,10 @@ def cmd_run(args) -> int:
         "goals": [{"relation": t, **v.to_dict()} for t, v in verdicts],
         "motions": len(trace), "simulated_s": sim_time, "wall_s": wall,
     }
-    report = getattr(backend, "report", None)
-    if callable(report):
-        doc.update(report())
+    penetration = getattr(backend, "penetration", None)
+    if penetration is not None and getattr(penetration, "deepest", None) is not None:
+        deepest = penetration.deepest
+        doc["penetration_m"] = float(deepest.depth) if hasattr(deepest, "depth") else float(deepest)
     if args.trace:
         with open(args.trace, "w") as f:
             for rec in trace:
@@ -197,6 +198,23 @@ def cmd_path(args) -> int:
     doc, text = path_report(world, args.part.upper(), goal, model.unit)
     _emit(args, doc, text)
     return EXIT_OK if doc.get("ok", True) else EXIT_FAILED
+
+
+def cmd_mjcf(args) -> int:
+    """Write the cell's physical model, to open in MuJoCo's own viewer."""
+    from lama.sim.mjcf import model_xml
+
+    _, world, _ = load_world(args.cell)
+    xml = model_xml(world)
+    try:
+        Path(args.output).write_text(xml)
+    except OSError as e:
+        from lama.errors import LamaUserError
+
+        raise LamaUserError(f"expected a writable output file, found {args.output}: {e}") from None
+    doc = {"cell": str(args.cell), "output": str(args.output), "bytes": len(xml)}
+    _emit(args, doc, f"wrote {args.output}: the MuJoCo model of {args.cell} ({len(xml)} bytes)")
+    return EXIT_OK
 
 
 def cmd_export(args) -> int:
@@ -294,6 +312,12 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("--angles", metavar="'AX AY AZ'", help="the part's goal angles (radians, or (DEGREES ...))")
     pa.add_argument("--json", action="store_true", help="print one JSON document")
     pa.set_defaults(func=cmd_path)
+
+    mj = sub.add_parser("mjcf", help="write the cell's MuJoCo model (MJCF XML)")
+    mj.add_argument("cell", metavar="CELL")
+    mj.add_argument("-o", "--output", required=True, help="output .xml file")
+    mj.add_argument("--json", action="store_true", help="print one JSON document")
+    mj.set_defaults(func=cmd_mjcf)
 
     e = sub.add_parser("export", help="write a part's exact mesh (.glb, .stl, .obj, .ply)")
     e.add_argument("file", metavar="FILE")
