@@ -77,3 +77,12 @@ def test_mjcf_writes_a_model_mujoco_loads(tmp_path):
     model = mujoco.MjModel.from_xml_path(str(out))
     names = {model.body(i).name for i in range(model.nbody)}
     assert any("ROD" in n for n in names) and any("PISTON" in n for n in names)
+
+
+def test_grasp_prints_every_grasp_set_and_the_choice():
+    r = lama("grasp", "examples/piston/cell.lama", "--part", "ROD", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["chosen"] and doc["grasp_sets"]
+    r = lama("grasp", "examples/piston/cell.lama", "--part", "ROD")
+    assert r.returncode == 0 and "grasps of ROD" in r.stdout

@@ -190,6 +190,15 @@ def _pose_argument(to: str, angles: str | None, unit: str):
     return Frame.from_offset_angles(offset, rot)
 
 
+def cmd_grasp(args) -> int:
+    from lama.grasp.report import grasp_report
+
+    model, world, _ = load_world(args.cell)
+    doc, text = grasp_report(world, args.part.upper(), model.unit)
+    _emit(args, doc, text)
+    return EXIT_OK if doc.get("chosen") else EXIT_FAILED
+
+
 def cmd_path(args) -> int:
     from lama.paths.report import path_report
 
@@ -304,6 +313,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--trace", metavar="FILE", help="write one JSON line per motion")
     r.add_argument("--json", action="store_true", help="print one JSON document")
     r.set_defaults(func=cmd_run)
+
+    gr = sub.add_parser("grasp", help="a part's grasp sets, their legal ranges and the chosen grasp")
+    gr.add_argument("cell", metavar="CELL")
+    gr.add_argument("--part", required=True, help="the part to grasp")
+    gr.add_argument("--json", action="store_true", help="print one JSON document")
+    gr.set_defaults(func=cmd_grasp)
 
     pa = sub.add_parser("path", help="a collision-free path for a part to a pose (exit 1 if none is found)")
     pa.add_argument("cell", metavar="CELL")
