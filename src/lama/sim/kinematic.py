@@ -97,6 +97,9 @@ from lama.geometry.frame import Frame, rot_axis, rot_y, rot_z
 from lama.geometry.primitives import Cuboid
 from lama.sim.protocol import (
     AXIS_FIELD,
+    DEFAULT_REACH_Z,
+    DEFAULT_START_HEIGHT,
+    ManipulatorViews,
     FORCE_EQ_TOL,
     FORCE_FIELDS,
     AllOf,
@@ -136,10 +139,7 @@ PRESS_SEGMENT_RESOLUTIONS = 10
 MAX_EVENTS = 200
 #: Newton iterations per pair before the contact is taken where the iteration stands.
 MAX_NEWTON = 64
-#: Default start of the hand: above the table's centre, this high, fully open.
-DEFAULT_START_HEIGHT = 6.0 * INCH
-#: Default reach: z from 0 to this above the table (LANGUAGE.md 4, lama.spatial.world).
-DEFAULT_REACH_Z = 12.0 * INCH
+# DEFAULT_START_HEIGHT and DEFAULT_REACH_Z: shared by the backends, in lama.sim.protocol.
 
 _HAND_AXES = ("X", "Y", "Z", "R", "G")
 #: Bodies whose pieces slide on each other by design (fingers under the wrist,
@@ -545,7 +545,7 @@ def _stop_force(
 # --- the backend ---------------------------------------------------------------------------
 
 
-class KinematicBackend:
+class KinematicBackend(ManipulatorViews):
     """The Little Robot on exact geometry (see the module notes).
 
     ``world`` is the cell (parts with holder "HAND" start held, with "VISE"
@@ -585,26 +585,6 @@ class KinematicBackend:
             raise LamaModelError(f"expected the hand to start clear of the cell, found it {-clash[1]:.3g} m into {clash[0]}")
 
     # --- the protocol's views -------------------------------------------------------
-    @property
-    def name(self) -> str:
-        return self._manipulator.name
-
-    @property
-    def axes(self) -> tuple[str, ...]:
-        return self._axes
-
-    @property
-    def rotations(self) -> tuple[str, ...]:
-        return tuple(a for a in self._axes if a in ("RX", "RY", "R", "VRX", "VRY", "VRZ"))
-
-    @property
-    def accuracy(self) -> float:
-        return self._manipulator.accuracy
-
-    @property
-    def resolution(self) -> float:
-        return self._manipulator.resolution
-
     @property
     def world(self) -> World:
         """The cell now: parts where the motions left them, held ones attached."""

@@ -72,7 +72,8 @@ from lama.errors import LamaModelError
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.geometry.parts import MATERIAL_DENSITY
-from lama.spatial.world import INCH, World
+from lama.spatial.world import World
+from lama.sim.protocol import DEFAULT_REACH_Z, DEFAULT_START_HEIGHT
 from lama.tolerances import LENGTH_EPS
 
 # --- the solver and contact settings (../shared/PHYSICS.md; new tolerances) -----------------
@@ -180,11 +181,6 @@ VG_SQUEEZE_LIMIT = 200.0
 #: Damping ratio of every servo (MuJoCo sets kv from the joint's inertia).
 SERVO_DAMPRATIO = 1.0
 
-#: The hand's start when nothing is given: above the table's centre, this high,
-#: fully open (as lama.sim.kinematic).
-DEFAULT_START_HEIGHT = 6.0 * INCH
-#: Default reach of z above the table when the manipulator names no REACH.
-DEFAULT_REACH_Z = 12.0 * INCH
 
 HAND_AXES = ("X", "Y", "Z", "R", "G")
 VISE_AXES = ("VRY", "VG")

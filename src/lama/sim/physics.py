@@ -149,6 +149,7 @@ from lama.geometry.frame import Frame, rot_x, rot_y, rot_z
 from lama.sim import mjcf
 from lama.sim.protocol import (
     AXIS_FIELD,
+    ManipulatorViews,
     AllOf,
     Forces,
     MotionCommand,
@@ -529,7 +530,7 @@ class _Drive:
     arrived: bool = False
 
 
-class PhysicsBackend:
+class PhysicsBackend(ManipulatorViews):
     """The Little Robot simulated in MuJoCo (see the module notes).
 
     ``world`` is the cell as the program believes it (parts held by the HAND
@@ -803,26 +804,6 @@ class PhysicsBackend:
         self._pen = {}
 
     # --- the protocol's views ---------------------------------------------------------------------
-    @property
-    def name(self) -> str:
-        return self._manipulator.name
-
-    @property
-    def axes(self) -> tuple[str, ...]:
-        return self._axes
-
-    @property
-    def rotations(self) -> tuple[str, ...]:
-        return tuple(a for a in self._axes if a in ("RX", "RY", "R", "VRX", "VRY", "VRZ"))
-
-    @property
-    def accuracy(self) -> float:
-        return self._manipulator.accuracy
-
-    @property
-    def resolution(self) -> float:
-        return self._manipulator.resolution
-
     @property
     def seed(self) -> int:
         return self._seed

@@ -338,6 +338,42 @@ class ManipulatorBackend(Protocol):
         """Make one motion; raise :class:`MotionRejected` before moving if it cannot."""
 
 
+#: The hand's start when nothing is given: above the table's centre, this high
+#: (metres), fully open -- the same for every backend.
+DEFAULT_START_HEIGHT = 6.0 * 0.0254
+#: Default reach of z above the table when the manipulator names no REACH
+#: (LANGUAGE.md 4, lama.spatial.world).
+DEFAULT_REACH_Z = 12.0 * 0.0254
+#: The rotation axes among the canonical ones.
+ROTATION_AXES = ("RX", "RY", "R", "VRX", "VRY", "VRZ")
+
+
+class ManipulatorViews:
+    """The protocol's plain views, shared by every backend: they read
+    ``self._manipulator`` (a :class:`lama.spatial.world.Manipulator`) and
+    ``self._axes`` (its canonical axes)."""
+
+    @property
+    def name(self) -> str:
+        return self._manipulator.name
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        return self._axes
+
+    @property
+    def rotations(self) -> tuple[str, ...]:
+        return tuple(a for a in self._axes if a in ROTATION_AXES)
+
+    @property
+    def accuracy(self) -> float:
+        return self._manipulator.accuracy
+
+    @property
+    def resolution(self) -> float:
+        return self._manipulator.resolution
+
+
 def little_robot_axes(manipulator) -> tuple[str, ...]:
     """The canonical axes of a :class:`lama.spatial.world.Manipulator` (``RZ`` read as ``R``)."""
     return tuple("R" if a == "RZ" else a for a in manipulator.axes)
@@ -360,6 +396,10 @@ __all__ = [
     "NoneOf",
     "Termination",
     "ZERO_FORCES",
+    "DEFAULT_REACH_Z",
+    "DEFAULT_START_HEIGHT",
+    "ManipulatorViews",
+    "ROTATION_AXES",
     "little_robot_axes",
     "thresholds",
 ]
