@@ -87,3 +87,39 @@ PROBE_FRACTION = 0.25
 #: Kinematic backend: contact-normal components below this are rounded to 0, so
 #: a face-on contact reads a force along one axis only, not coal's 1e-6 noise.
 NORMAL_SNAP = 1e-5
+
+# --- grasp sets (lama.grasp) -----------------------------------------------
+
+#: A grasp set's principal axis (an LGSET's y, a PGSET[1]'s z) is *aligned*
+#: with the hand's z when the angle between them is below this (radians).  The
+#: Little Robot reaches a grasp set only so (thesis IV.5); parts placed with
+#: ANGLES such as PI/2 are off by rounding (~1e-16), far below it.
+ALIGN_ANGLE_EPS = 1e-6
+
+#: How far (metres) below a gripped face a hole must reach for its mouth to be
+#: "under" a finger (thesis VII.2 (3): holes as constraining objects).  The
+#: slab of this depth under each contact surface is intersected with the holes;
+#: 0.1 mm is far above the fine cylinders' 1 um sagitta
+#: (:data:`lama.tolerances.CYLINDER_SAGITTA`) and far below any primitive.
+MOUTH_DEPTH = 1e-4
+
+#: A legal range narrower than this (metres, or radians times the grasp set's
+#: radius) on some axis is a sliver; it is kept (closed sets keep faces) but a
+#: chosen grasp must come from a range that is not one.
+SLIVER_WIDTH = 1e-9
+
+# --- paths (lama.paths) ----------------------------------------------------
+
+#: Two values of R closer than this (radians) are the same rotation.
+PATH_ANGLE_EPS = 1e-9
+
+#: How much larger than the true swept volume the cover of a segment that turns
+#: R may be (metres): 0.001 in, the Little Robot's resolution (thesis I.1), a
+#: fifth of its accuracy -- "we do not need to know the shape of the volume
+#: swept out along a path to an accuracy greater than of the manipulator"
+#: (IV.7.1).  A turning segment is swept in parts short enough for it.
+SWEEP_TURN_EXCESS = 0.001 * 0.0254
+
+#: The resolution (metres) to which the ends of a contact range are found:
+#: 1 nm, far below the manipulator's resolution (0.001 in).
+CONTACT_RANGE_EPS = 1e-9

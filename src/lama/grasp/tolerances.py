@@ -1,4 +1,4 @@
-"""Every tolerance and knob default of the grasp computation, in one place.
+"""The knob defaults of the grasp computation; its tolerances live in lama.tolerances.
 
 The project-wide tolerances live in :mod:`lama.tolerances`; these are the ones
 only the grasp layer uses (thesis chapter IV).  All values are SI (metres,
@@ -6,18 +6,12 @@ radians) unless the name says otherwise.  An algorithm of :mod:`lama.grasp`
 never writes a literal epsilon: it imports one of these (or the project's).
 """
 
-#: A grasp set's principal axis (an LGSET's y, a PGSET[1]'s z) is *aligned*
-#: with the hand's z when the angle between them is below this (radians).  The
-#: Little Robot reaches a grasp set only so (thesis IV.5); parts placed with
-#: ANGLES such as PI/2 are off by rounding (~1e-16), far below it.
-ALIGN_ANGLE_EPS = 1e-6
+import lama.tolerances as _tolerances
 
-#: How far (metres) below a gripped face a hole must reach for its mouth to be
-#: "under" a finger (thesis VII.2 (3): holes as constraining objects).  The
-#: slab of this depth under each contact surface is intersected with the holes;
-#: 0.1 mm is far above the fine cylinders' 1 um sagitta
-#: (:data:`lama.tolerances.CYLINDER_SAGITTA`) and far below any primitive.
-MOUTH_DEPTH = 1e-4
+
+ALIGN_ANGLE_EPS = _tolerances.ALIGN_ANGLE_EPS  # see lama.tolerances
+
+MOUTH_DEPTH = _tolerances.MOUTH_DEPTH  # see lama.tolerances
 
 #: Sectors a curved contact surface (a cylinder's side) is cut into when its
 #: hole mouths are found: each sector's slab is convex, so mouths stay convex
@@ -72,10 +66,7 @@ AREA_TIE_RATIO = 2.0
 #: this (metres, 0.1 in; thesis IV.6 (4)); within a step the slip torque decides.
 DISTANCE_TIE_STEP = 0.1 * 0.0254
 
-#: A legal range narrower than this (metres, or radians times the grasp set's
-#: radius) on some axis is a sliver; it is kept (closed sets keep faces) but a
-#: chosen grasp must come from a range that is not one.
-SLIVER_WIDTH = 1e-9
+SLIVER_WIDTH = _tolerances.SLIVER_WIDTH  # see lama.tolerances
 
 __all__ = [
     "ALIGN_ANGLE_EPS",

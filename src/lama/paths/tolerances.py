@@ -8,6 +8,8 @@ additions.  They belong with :mod:`lama.tolerances` and can move there.
 
 from __future__ import annotations
 
+import lama.tolerances as _tolerances
+
 import math
 
 from lama.tolerances import LENGTH_EPS
@@ -21,8 +23,7 @@ INCH = 0.0254
 #: whose xy change is below it is vertical.
 POSE_EPS = LENGTH_EPS
 
-#: Two values of R closer than this (radians) are the same rotation.
-ANGLE_EPS = 1e-9
+ANGLE_EPS = _tolerances.PATH_ANGLE_EPS  # see lama.tolerances
 
 #: The range of the hand's rotation R about the vertical.  The thesis gives the
 #: Little Robot an R axis without saying how far it turns; LAMA assumes a wrist
@@ -36,12 +37,7 @@ DEFAULT_REACH_HEIGHT = 12.0 * INCH
 
 # --- swept volumes along a segment (IV.7.1) -----------------------------------------
 
-#: How much larger than the true swept volume the cover of a segment that turns
-#: R may be (metres): 0.001 in, the Little Robot's resolution (thesis I.1), a
-#: fifth of its accuracy -- "we do not need to know the shape of the volume
-#: swept out along a path to an accuracy greater than of the manipulator"
-#: (IV.7.1).  A turning segment is swept in parts short enough for it.
-SWEEP_TURN_EXCESS = 0.001 * INCH
+SWEEP_TURN_EXCESS = _tolerances.SWEEP_TURN_EXCESS  # see lama.tolerances
 
 # --- rise-above (IV.7.2) --------------------------------------------------------------
 
@@ -101,9 +97,7 @@ GRIP_HEIGHT_FRACTION = 0.5
 
 # --- unavoidable contacts at the target (IV.7.2, V.2.2) -------------------------------
 
-#: The resolution (metres) to which the ends of a contact range are found:
-#: 1 nm, far below the manipulator's resolution (0.001 in).
-CONTACT_RANGE_EPS = 1e-9
+CONTACT_RANGE_EPS = _tolerances.CONTACT_RANGE_EPS  # see lama.tolerances
 
 #: Golden-section and bisection steps allowed when finding a contact range:
 #: each cuts the bracket by at least 0.618, so 80 steps resolve any range of
