@@ -116,15 +116,16 @@ def cmd_run(args) -> int:
         goals.extend(read_relation(n, model.unit) for n in nodes)
     rng = np.random.default_rng(args.seed)
     sampled = world.sampled(rng)
+    start = dict(world.manipulator.start) or None
     if args.backend == "physics":
         from lama.sim.physics import PhysicsBackend
 
-        backend = PhysicsBackend(sampled, seed=args.seed)
+        backend = PhysicsBackend(sampled, seed=args.seed, start=start)
     else:
         from lama.sim.kinematic import KinematicBackend
 
-        backend = KinematicBackend(sampled)
-    start = time.perf_counter()
+        backend = KinematicBackend(sampled, start)
+    began = time.perf_counter()
     outcome, message, trace = "assembled", "", ()
     try:
         result = run_program(program, backend)
@@ -135,7 +136,7 @@ def cmd_run(args) -> int:
         message = e.render() if hasattr(e, "render") else str(e)
         trace = getattr(e, "trace", ())
         sim_time = getattr(e, "time", 0.0)
-    wall = time.perf_counter() - start
+    wall = time.perf_counter() - began
     final = backend.world
     verdicts = [(str(g), evaluate(g, final)) for g in goals]
     if outcome == "assembled" and not all(v.holds for _, v in verdicts):

@@ -35,6 +35,7 @@ class PlaceSpec:
     near: tuple[float, float] | None = None
     uncertainty: Uncertainty = Uncertainty()
     span: SourceSpan | None = field(default=None, compare=False)
+    holder: str | None = None  # (HELD-BY HAND) or (CLAMPED-BY VISE)
 
 
 @dataclass(frozen=True)

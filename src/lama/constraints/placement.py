@@ -234,7 +234,7 @@ def build_world(cell: CellSpec, parts: dict[str, Part]) -> tuple[World, dict]:
     pending = []
     for spec in cell.places:
         if spec.pose is not None:
-            placed[spec.part] = Placed(parts[spec.part], spec.pose, spec.uncertainty)
+            placed[spec.part] = Placed(parts[spec.part], spec.pose, spec.uncertainty, spec.holder)
         else:
             pending.append(spec)
     world = World(cell.manipulator, cell.table, cell.vise, fixtures, placed)

@@ -55,7 +55,7 @@ def _vec(b: _Builder, p: SList, dim: Dimension = Dimension.LENGTH, n: int = 3) -
 def _manipulator(b: _Builder, node: SList) -> None:
     _once(b, "MANIPULATOR", node)
     name = _symbol(node.items[1] if len(node.items) > 1 else None, "the manipulator's name", node)
-    props = _props(node, 2, ("WRIST", "FINGER", "MAX-OPENING", "ACCURACY", "RESOLUTION", "REACH", "AXES"), "MANIPULATOR")
+    props = _props(node, 2, ("WRIST", "FINGER", "MAX-OPENING", "ACCURACY", "RESOLUTION", "REACH", "AXES", "START"), "MANIPULATOR")
     m = Manipulator(name=name)
     if "WRIST" in props:
         m = replace(m, wrist=_positive_vec(b, props["WRIST"]))
@@ -76,6 +76,14 @@ def _manipulator(b: _Builder, node: SList) -> None:
         if any(l >= h for l, h in zip(lo, hi)):
             raise _err("expected each REACH minimum below its maximum", p)
         m = replace(m, reach=(lo, hi))
+    if "START" in props:
+        start = []
+        for item in props["START"].items[1:]:
+            if not isinstance(item, SList) or item.head not in ("X", "Y", "Z", "R", "RZ", "G", "VRY", "VG") or len(item.items) != 2:
+                raise _err(f"expected (START (X x) (Y y) (Z z) (R angle) (G opening) ...), found {to_text(item)}", item)
+            dim = Dimension.ANGLE if item.head in ("R", "RZ", "VRY") else Dimension.LENGTH
+            start.append(("R" if item.head == "RZ" else item.head, scalar(item.items[1], dim, b.unit)))
+        m = replace(m, start=tuple(start))
     if "AXES" in props:
         axes = tuple(_symbol(a, "an axis name", props["AXES"]) for a in props["AXES"].items[1:])
         m = replace(m, axes=axes)
@@ -179,6 +187,13 @@ def _place(b: _Builder, node: SList) -> None:
             continue
         if isinstance(item, SList) and item.head == "NEAR":
             near = _vec(b, item, n=2)
+        elif isinstance(item, SList) and item.head in ("HELD-BY", "CLAMPED-BY"):
+            want = "HAND" if item.head == "HELD-BY" else "VISE"
+            if len(item.items) != 2 or not isinstance(item.items[1], Symbol) or item.items[1].name != want:
+                raise _err(f"expected ({item.head} {want})", item)
+            if "HOLDER" in props:
+                raise _err("expected one of (HELD-BY HAND) and (CLAMPED-BY VISE), found both", item)
+            props["HOLDER"] = item
         elif isinstance(item, SList) and item.head in ("AT", "ANGLES", "UNCERTAINTY") and not mode_such_that:
             if item.head in props:
                 raise _err(f"expected one ({item.head} ...), found a second", item)
@@ -207,7 +222,14 @@ def _place(b: _Builder, node: SList) -> None:
         if mode_such_that:
             raise _err("expected at least one relation after SUCH-THAT", node)
         pose = _pose(b, props, node)
-    b.cell.setdefault("places", []).append(PlaceSpec(name, pose, tuple(such_that), near, unc, node.span))
+    holder = None
+    if "HOLDER" in props:
+        holder = "HAND" if props["HOLDER"].head == "HELD-BY" else "VISE"
+        if holder == "VISE" and "vise" not in b.cell:
+            raise _err("expected a VISE in the cell before a part is CLAMPED-BY it", props["HOLDER"])
+        if such_that:
+            raise _err("expected a held or clamped part to be placed by (AT ...), found SUCH-THAT", props["HOLDER"])
+    b.cell.setdefault("places", []).append(PlaceSpec(name, pose, tuple(such_that), near, unc, node.span, holder))
 
 
 _unused = LamaModelError

@@ -55,6 +55,8 @@ class Manipulator:
     resolution: float = 0.001 * INCH
     reach: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
     axes: tuple[str, ...] = LITTLE_ROBOT_AXES
+    #: Where the axes start, ((axis, position), ...) in SI; empty: each backend's default.
+    start: tuple[tuple[str, float], ...] = ()
 
     def hand(self, opening: float | None = None) -> Part:
         """The hand as a part: WRIST and FINGER-1 (-x), FINGER-2 (+x), open by
