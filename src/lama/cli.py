@@ -151,6 +151,15 @@ def cmd_run(args) -> int:
     if penetration is not None and getattr(penetration, "deepest", None) is not None:
         deepest = penetration.deepest
         doc["penetration_m"] = float(deepest.depth) if hasattr(deepest, "depth") else float(deepest)
+        pair = getattr(penetration, "deepest_pair", None)
+        if pair:
+            doc["penetration_pair"] = list(pair)
+        between = getattr(penetration, "between", None)
+        if callable(between):
+            # Between the parts, apart from the hand and fixtures that hold them.
+            names = list(world.parts)
+            doc["penetration_between_parts_m"] = max(
+                (float(between(a, b)) for i, a in enumerate(names) for b in names[i + 1:]), default=0.0)
     if args.trace:
         with open(args.trace, "w") as f:
             for rec in trace:

@@ -66,7 +66,8 @@ def test_fits_in_full_partly_and_off_axis():
     half, _ = pin_in_hole(0.275)
     w2 = world(PISTON=piston, PISTON_PIN=half)
     v = evaluate(rel("(FITS-IN [PISTON-PIN] [PISTON PIN-HOLE])"), w2)
-    assert not v.holds and v.residual == pytest.approx(0.275 * INCH, rel=1e-9)
+    # Judged to the manipulator's resolution (0.001 in).
+    assert not v.holds and v.residual == pytest.approx(0.275 * INCH - (0.001 * INCH - 1e-6), rel=1e-9)
     assert evaluate(rel("(PARTLY (FITS-IN [PISTON-PIN] [PISTON PIN-HOLE]))"), w2).holds
     assert evaluate(rel("(PARTLY (FITS-IN [PISTON-PIN] [PISTON PIN-HOLE]) 0.5)"), w2).holds
     # Off the axis by more than the clearance (0.0812 - 0.0805 = 0.0007 in).

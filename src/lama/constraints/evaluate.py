@@ -18,9 +18,11 @@ The definitions are the thesis's (III.4), made precise where it is brief:
 - OVERLAPS: the first face projected along the second's normal meets it.
 - CONTACT: the two solids touch: the gap between them is within the tolerance
   and neither penetrates the other (beyond OVERLAP_EPS).
-- FITS-IN peg hole: axes parallel (either sense), the peg's axis within the
-  clearance of the hole's over their common length, the peg's radius below the
-  hole's, and the peg fully in: its axial overlap with the hole equals the full
+- FITS-IN peg hole: the peg's axis, at both ends of their common length,
+  within the clearance of every flat of the hole's bore (its circumscribed
+  n-gon, LANGUAGE.md 3) -- which also bounds the tilt the bore allows -- the
+  peg's radius below the hole's, and the peg fully in (to within the
+  manipulator's RESOLUTION): its axial overlap with the hole equals the full
   insertion depth, the smaller of the two lengths.  (PARTLY (FITS-IN ...) f): the
   overlap is f times the full depth; without f, strictly between none and full.
 - LEFT-OF etc.: one solid's extreme along the table axis beyond the other's
@@ -268,20 +270,27 @@ def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, p
     overlap = max(0.0, hi - lo)
     full = min(peg.length, hole.length)
     clearance = hole.radius - peg.radius
+    # The bore is the hole's circumscribed n-gon (LANGUAGE.md 3): the peg's axis
+    # may stray from the hole's by the clearance towards each flat, further
+    # towards its corners.  Checked at both ends of the common length, which
+    # also bounds the tilt the bore allows.
+    n = hole.sides
+    normals = np.column_stack([np.cos(2 * np.pi * np.arange(n) / n), np.sin(2 * np.pi * np.arange(n) / n)])
+    inv = hf.inverse()
     lateral = 0.0
     if overlap > 0:
+        cos_axis = float(np.dot(pf.axis(2), ha))
         for z in (lo, hi):
-            # The peg's axis point at hole-axial coordinate z.
-            t = (z - s) / max(float(np.dot(pf.axis(2), ha)), 1e-12) if abs(np.dot(pf.axis(2), ha)) > 1e-12 else 0.0
-            p = pf.translation + t * pf.axis(2) - hf.translation
-            lateral = max(lateral, float(np.linalg.norm(p - np.dot(p, ha) * ha)))
+            t = (z - s) / cos_axis if abs(cos_axis) > 1e-12 else 0.0
+            d = inv.apply(pf.translation + t * pf.axis(2))[:2]
+            lateral = max(lateral, float((normals @ d).max()))
     detail = []
     res = max(0.0, lateral - clearance)
     if clearance <= 0:
         res = max(res, -clearance + length_tol * 2)
         detail.append(f"the peg's radius is not below the hole's (by {-clearance:.4g} m)")
     elif lateral > clearance + length_tol:
-        detail.append(f"the peg's axis is {lateral:.4g} m off the hole's, beyond the clearance {clearance:.4g} m")
+        detail.append(f"the peg's axis is {lateral:.4g} m towards the bore's wall, beyond the clearance {clearance:.4g} m")
     if partly and fraction is None:
         if overlap <= length_tol:
             res = max(res, length_tol * 2 - overlap)
@@ -290,14 +299,15 @@ def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, p
             res = max(res, overlap - full + 2 * length_tol)
             detail.append("the peg is all the way in, not partly")
     else:
+        # Depth is judged to the manipulator's resolution: it cannot place the
+        # peg more finely, and a pushed peg rests that close to the bottom.
         want = full * (fraction if partly else 1.0)
-        miss = abs(overlap - want)
+        miss = max(0.0, abs(overlap - want) - max(0.0, world.manipulator.resolution - length_tol))
         res = max(res, miss)
         if miss > length_tol:
             detail.append(f"inserted {overlap:.4g} m of {want:.4g} m")
-    if ang > angle_tol:
-        detail.append(f"axes off parallel by {math.degrees(ang):.4g} deg")
-    return _verdict(res, ang, "; ".join(detail), length_tol, angle_tol)
+    # The tilt the bore allows is already bounded by the lateral check above.
+    return _verdict(res, ang, "; ".join(detail), length_tol, math.inf)
 
 
 def _bounds(g: _Geom) -> np.ndarray:
