@@ -100,6 +100,8 @@ from lama.sim.protocol import (
     DEFAULT_REACH_Z,
     DEFAULT_START_HEIGHT,
     ManipulatorViews,
+    axis_limits,
+    default_start,
     FORCE_EQ_TOL,
     FORCE_FIELDS,
     AllOf,
@@ -560,9 +562,8 @@ class KinematicBackend(ManipulatorViews):
         self._manipulator = m
         self._axes = tuple("R" if a == "RZ" else a for a in m.axes)
         vise = world.vise
-        self._limits = self._default_limits(world)
-        q = {"X": 0.0, "Y": 0.0, "Z": min(DEFAULT_START_HEIGHT, self._limits["Z"][1]), "R": 0.0, "G": m.max_opening,
-             "VRY": 0.0, "VG": vise.gap if vise is not None else 0.0}
+        self._limits = axis_limits(world)
+        q = default_start(world)
         for k, v in dict(start or {}).items():
             key = "R" if k == "RZ" else k
             if key not in q:
@@ -615,19 +616,6 @@ class KinematicBackend(ManipulatorViews):
         return tuple(n for n, p in self._world.parts.items() if p.holder == "HAND")
 
     # --- setup -----------------------------------------------------------------------
-    @staticmethod
-    def _default_limits(world: World) -> dict[str, tuple[float, float]]:
-        m = world.manipulator
-        if m.reach is not None:
-            (x0, y0, z0), (x1, y1, z1) = m.reach
-        else:
-            x0, x1 = -world.table.x / 2.0, world.table.x / 2.0
-            y0, y1 = -world.table.y / 2.0, world.table.y / 2.0
-            z0, z1 = 0.0, DEFAULT_REACH_Z
-        vise_max = world.vise.max_opening if world.vise is not None else 0.0
-        return {"X": (x0, x1), "Y": (y0, y1), "Z": (z0, z1), "R": (-math.pi, math.pi), "G": (0.0, m.max_opening),
-                "VRY": (-math.pi / 2.0, math.pi / 2.0), "VG": (0.0, vise_max)}
-
     def _hand_solids(self) -> dict[str, Solid]:
         m = self._manipulator
         return {

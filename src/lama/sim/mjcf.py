@@ -73,7 +73,7 @@ from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.geometry.parts import MATERIAL_DENSITY
 from lama.spatial.world import World
-from lama.sim.protocol import DEFAULT_REACH_Z, DEFAULT_START_HEIGHT
+from lama.sim.protocol import axis_limits, default_start  # re-exported: shared by the backends
 from lama.tolerances import LENGTH_EPS
 
 # --- the solver and contact settings (../shared/PHYSICS.md; new tolerances) -----------------
@@ -222,28 +222,6 @@ def clamp_weld(part: str) -> str:
 
 def free_joint(part: str) -> str:
     return f"{part}:FREE"
-
-
-def axis_limits(world: World) -> dict[str, tuple[float, float]]:
-    """Each axis's range (as lama.sim.kinematic: the REACH box, else the table and
-    :data:`DEFAULT_REACH_Z`; R a full turn; G and VG from closed to fully open)."""
-    m = world.manipulator
-    if m.reach is not None:
-        (x0, y0, z0), (x1, y1, z1) = m.reach
-    else:
-        x0, x1 = -world.table.x / 2.0, world.table.x / 2.0
-        y0, y1 = -world.table.y / 2.0, world.table.y / 2.0
-        z0, z1 = 0.0, DEFAULT_REACH_Z
-    vise_max = world.vise.max_opening if world.vise is not None else 0.0
-    return {"X": (x0, x1), "Y": (y0, y1), "Z": (z0, z1), "R": (-math.pi, math.pi), "G": (0.0, m.max_opening),
-            "VRY": (-math.pi / 2.0, math.pi / 2.0), "VG": (0.0, vise_max)}
-
-
-def default_start(world: World) -> dict[str, float]:
-    """The axes' start when none is given (see :data:`DEFAULT_START_HEIGHT`)."""
-    lim = axis_limits(world)
-    return {"X": 0.0, "Y": 0.0, "Z": min(DEFAULT_START_HEIGHT, lim["Z"][1]), "R": 0.0,
-            "G": world.manipulator.max_opening, "VRY": 0.0, "VG": world.vise.gap if world.vise is not None else 0.0}
 
 
 # --- writing ---------------------------------------------------------------------------------------

@@ -37,14 +37,19 @@ Conventions (SI: metres, radians, newtons, newton-metres):
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from enum import Enum
 from types import MappingProxyType
-from typing import Mapping, Protocol, Union, runtime_checkable
+from typing import TYPE_CHECKING, Mapping, Protocol, Union, runtime_checkable
 
 from lama.errors import LamaError
 from lama.geometry.frame import Frame
 from lama.tolerances import FORCE_EQ_TOL
+
+if TYPE_CHECKING:  # the world is a value the backends are built from
+    from lama.spatial.world import World
 
 # FORCE_EQ_TOL (the ``=`` of force tests) lives in lama.tolerances; re-exported here.
 
@@ -348,6 +353,28 @@ DEFAULT_REACH_Z = 12.0 * 0.0254
 ROTATION_AXES = ("RX", "RY", "R", "VRX", "VRY", "VRZ")
 
 
+def axis_limits(world: World) -> dict[str, tuple[float, float]]:
+    """Each axis's range (the same for every backend: the REACH box, else the table and
+    :data:`DEFAULT_REACH_Z`; R a full turn; G and VG from closed to fully open)."""
+    m = world.manipulator
+    if m.reach is not None:
+        (x0, y0, z0), (x1, y1, z1) = m.reach
+    else:
+        x0, x1 = -world.table.x / 2.0, world.table.x / 2.0
+        y0, y1 = -world.table.y / 2.0, world.table.y / 2.0
+        z0, z1 = 0.0, DEFAULT_REACH_Z
+    vise_max = world.vise.max_opening if world.vise is not None else 0.0
+    return {"X": (x0, x1), "Y": (y0, y1), "Z": (z0, z1), "R": (-math.pi, math.pi), "G": (0.0, m.max_opening),
+            "VRY": (-math.pi / 2.0, math.pi / 2.0), "VG": (0.0, vise_max)}
+
+
+def default_start(world: World) -> dict[str, float]:
+    """The axes' start when none is given (see :data:`DEFAULT_START_HEIGHT`)."""
+    lim = axis_limits(world)
+    return {"X": 0.0, "Y": 0.0, "Z": min(DEFAULT_START_HEIGHT, lim["Z"][1]), "R": 0.0,
+            "G": world.manipulator.max_opening, "VRY": 0.0, "VG": world.vise.gap if world.vise is not None else 0.0}
+
+
 class ManipulatorViews:
     """The protocol's plain views, shared by every backend: they read
     ``self._manipulator`` (a :class:`lama.spatial.world.Manipulator`) and
@@ -399,6 +426,8 @@ __all__ = [
     "DEFAULT_REACH_Z",
     "DEFAULT_START_HEIGHT",
     "ManipulatorViews",
+    "axis_limits",
+    "default_start",
     "ROTATION_AXES",
     "little_robot_axes",
     "thresholds",
