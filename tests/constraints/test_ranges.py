@@ -59,6 +59,7 @@ CASES = [
     ("BOX", "(NOT (AND (LEFT-OF [BOX] [WALL]) (WEAK-BEHIND [BOX] [WALL])))"),
     ("BOX", "(NOT (OR (LEFT-OF [BOX] [WALL]) (BEHIND [BOX] [WALL])))"),
     ("BOX", "(BETWEEN [BOX] [WALL] [WEDGE])"),
+    ("BOX", "(AND (LEFT-OF [BOX] [WALL]) (OVERLAPS [BOX TOP] [TABLE TOP]))"),
     ("BOX", "(ALMOST (AGAINST [BOX BOTTOM] [TABLE TOP]) 0.01)"),
 ]
 

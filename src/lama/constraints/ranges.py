@@ -607,20 +607,28 @@ def _line_range(positions: BoxSet, point: np.ndarray, direction: np.ndarray) -> 
 
 
 def _free_and_free(a: PoseRange, b: PoseRange, text: str) -> PoseRange:
-    # Both bound only the origin (or a feature point) in a base: carry b into a.
-    if not (a.local.is_close(b.local) and np.abs(a.base.rotation - b.base.rotation).max() < 1e-9):
-        # Different bases: keep a's base, bound b's box by its hull in a's base (sound only
-        # when b's box is carried exactly, i.e. aligned bases); otherwise refuse.
-        m = a.base.rotation.T @ b.base.rotation
-        if np.abs(m - np.round(m)).max() > 1e-9:
-            raise LamaModelError(f"{text}: the two position ranges are in oblique frames; combine them on a state")
+    """AND of two position-only ranges (orientation free).
+
+    Each bounds one reference point of the object (its origin, or a feature
+    point) in its own base.  b's boxes are carried into a's base (exactly, for
+    axis-aligned bases) and, when the two reference points differ, shrunk by the
+    distance between them: under any orientation a's point lies that close to
+    b's, so a's point inside the shrunk box puts b's inside b's (sound).
+    """
+    m = a.base.rotation.T @ b.base.rotation
+    perm = np.round(m)
+    if np.abs(m - perm).max() > 1e-9:
+        raise LamaModelError(f"{text}: the two position ranges are in oblique frames; combine them on a state")
     offset = (a.base.inverse() @ b.base).translation
-    m = np.round(a.base.rotation.T @ b.base.rotation)
+    gap = float(np.linalg.norm(a.local.inverse().translation - b.local.inverse().translation))
     boxes = []
     for box in b.positions.boxes:
-        c = np.array([box.lo, box.hi]) @ m.T + offset
-        boxes.append(Box.from_bounds(c.min(axis=0), c.max(axis=0)))
-    return PoseRange(a.obj, a.base, a.local, a.positions.intersection(BoxSet.of(boxes, dim=3)), IntervalSet(), True, 0.0, text)
+        c = np.array([box.lo, box.hi]) @ perm.T + offset
+        lo, hi = c.min(axis=0) + gap, c.max(axis=0) - gap
+        if np.all(lo <= hi):
+            boxes.append(Box.from_bounds(lo, hi))
+    carried = BoxSet.of(boxes, dim=3) if boxes else BoxSet.empty(3)
+    return PoseRange(a.obj, a.base, a.local, a.positions.intersection(carried), IntervalSet(), True, 0.0, text)
 
 
 def _with_free(fixed: PoseRange, free: PoseRange, text: str) -> PoseRange:

@@ -293,11 +293,6 @@ def hand_with_load(world: World, hand_pose: Frame, opening: float | None = None)
     return tuple(pieces)
 
 
-def world_bounds(part: Part, pose: Frame) -> np.ndarray:
-    """Axis-aligned bounds of a placed part's true solids in the world."""
-    return part.bounds(pose)
-
-
 __all__ = [
     "Manipulator",
     "Placed",
@@ -307,5 +302,4 @@ __all__ = [
     "World",
     "hand_with_load",
     "obstacle_part",
-    "world_bounds",
 ]
