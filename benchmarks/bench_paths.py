@@ -37,15 +37,15 @@ import coal
 import numpy as np
 
 sys.path.insert(0, str(FilePath(__file__).resolve().parents[1] / "tests" / "paths"))
+sys.path.insert(0, str(FilePath(__file__).resolve().parents[1]))
 
-from _paths_helpers import HOLE_CELL, INCH, IV8_CELL, world_of  # noqa: E402
+from _paths_helpers import HOLE_CELL, INCH, world_of  # noqa: E402
 
 from lama.cli import example_path  # noqa: E402
 from lama.constraints.placement import build_world  # noqa: E402
 from lama.geometry.frame import Frame  # noqa: E402
 from lama.paths import (  # noqa: E402
     HAND,
-    Grip,
     HandPose,
     NoPathFound,
     PathOptions,
@@ -55,7 +55,9 @@ from lama.paths import (  # noqa: E402
     segment_blocker,
     simple_top_grip,
 )
+from lama.paths.pick import plan_pick_and_place  # noqa: E402
 from lama.read import load  # noqa: E402
+from tests.grasp._helpers import ROD_INSERTION, example_world  # noqa: E402
 from lama.tolerances import OVERLAP_EPS  # noqa: E402
 
 RESOLUTION = 0.001 * INCH
@@ -134,12 +136,9 @@ def segment_rows(name: str, scene: PathScene, segments: list[tuple[str, HandPose
 def main() -> None:
     print("1. straight segments: time per check, and the baseline's over ours (x)")
     # --- piston cell, IV.8 -----------------------------------------------------------------
-    iv8 = world_of(IV8_CELL)
-    grip = Grip("ROD", Frame.translation_only((0.0, 0.0, 0.366 * INCH)), 0.114 * INCH)
-    start = grip.hand_pose(iv8.parts["ROD"].pose)
-    goal = grip.hand_pose(Frame.translation_only((1.2 * INCH, 0.0, 1.944 * INCH)))
-    held = iv8.attach("ROD", HAND)
-    piston = PathScene.of(held, start, grip.opening)
+    pick = plan_pick_and_place(example_world("piston/rod-onto-pin.lama"), ROD_INSERTION)
+    piston = pick.transfer_scene
+    start, goal = pick.transfer.path.start, pick.transfer.path.goal
     high = goal.moved(z=2.85 * INCH)
     segment_rows("piston", piston, [
         ("straight to the pin (blocked)", start, goal),

@@ -30,12 +30,12 @@ def example_world(name: str):
     return build_world(model.cell, dict(model.parts))[0]
 
 
-#: The rod on the pin (fig. 4.20's insertion): its pin-end hole coaxial with the
-#: pin, centred in the piston's cavity; the insertion slides it 0.05 in along -x.
+#: The rod on the pin (fig. 4.20's insertion): its small end's hole coaxial with
+#: the pin, centred in the piston's cavity, its face 0.003 in from the pin's end.
 ROD_DESTINATION = Frame.translation_only((1.045 * IN, 0.0, (1.5 + 0.444) * IN))
-ROD_START = Frame.translation_only(((1.045 + 0.05) * IN, 0.0, (1.5 + 0.444) * IN))
-#: The insertion pushes back on the pin end's hole along +x (a 2 N contact force).
-ROD_INSERTION = Operation("ROD", (ROD_START, ROD_DESTINATION),
+#: Then the pin is pushed through the small end (I.1): it drags the rod along +x
+#: at the small end's hole (a 2 N friction force) while the hand holds it.
+ROD_INSERTION = Operation("ROD", (ROD_DESTINATION,),
                           reactions=(Reaction((0.0, 0.0, -0.444 * IN), (2.0, 0.0, 0.0)),), name="INSERT ROD ONTO PIN")
 
 

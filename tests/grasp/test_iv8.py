@@ -19,10 +19,14 @@ The thesis's narrative, set by set, with what LAMA's exact geometry says:
   chosen over LGSET[3] -- agrees, and V.2.3 agrees too: the insertion force
   turns the rod about the LGSET[3]'s grip axis, not about the LGSET[2]'s.
 
-So with the project's hand the bar's x faces win (an LGSET on a cuboid is
-preferred, IV.6); the thesis's own choice is reproduced exactly once the
-fingers are shorter than the shaft end's rise over the bar (0.312 in), which
-the thesis's lost fig. 4.7 may well have shown.  Both are pinned here.
+The bar's x faces are ruled out by the shaft end only if the hand cannot reach
+the bar beneath it: fingers shorter than the shaft end's rise over the bar
+(0.312 in).  The thesis's fig. 4.7, which gave the hand's sizes, is lost in the
+scan, so the example cell takes that from the narrative: its fingers are
+0.3 in long, and with them every choice of the thesis is reproduced (the
+``thesis_hand`` fixture, the cell as written).  With the project's default
+0.75 in fingers (``long_fingers``) the bar's x faces win instead (an LGSET on
+a cuboid is preferred, IV.6).  Both are pinned here.
 """
 
 from dataclasses import replace
@@ -42,16 +46,30 @@ def _obstacles(result, stage):
     return {r.obstacle for r in result.stage(stage).rulings}
 
 
+#: The project's default Little Robot fingers (lama.spatial.world.Manipulator).
+LONG_FINGERS = (0.25 * IN, 0.1 * IN, 0.75 * IN)
+
+
+def _world(fixture: str):
+    w = example_world(CELL)
+    if fixture == "long_fingers":
+        w = replace(w, manipulator=replace(w.manipulator, finger=LONG_FINGERS))
+    return w
+
+
 @pytest.fixture(scope="module")
-def project_hand():
-    return plan_grasp(example_world(CELL), ROD_INSERTION)
+def long_fingers():
+    return plan_grasp(_world("long_fingers"), ROD_INSERTION)
 
 
 @pytest.fixture(scope="module")
 def thesis_hand():
-    w = example_world(CELL)
-    short = replace(w.manipulator, finger=(0.25 * IN, 0.1 * IN, 0.3 * IN))
-    return plan_grasp(replace(w, manipulator=short), ROD_INSERTION)
+    return plan_grasp(_world("thesis_hand"), ROD_INSERTION)
+
+
+def test_the_example_cell_has_the_thesis_hand():
+    assert example_world(CELL).manipulator.finger == pytest.approx((0.25 * IN, 0.1 * IN, 0.3 * IN))
+    assert 0.3 * IN < 2 * 0.156 * IN  # shorter than the shaft end's rise over the bar
 
 
 def test_the_cell_is_the_fig_4_20_state():
@@ -64,7 +82,7 @@ def test_the_cell_is_the_fig_4_20_state():
     assert index.collisions() == ()  # the rod fits on the pin inside the cavity
 
 
-@pytest.mark.parametrize("fixture", ["project_hand", "thesis_hand"])
+@pytest.mark.parametrize("fixture", ["long_fingers", "thesis_hand"])
 def test_pin_end_grasp_sets_are_ruled_out_by_the_insertion(fixture, request):
     grasps = request.getfixturevalue(fixture).grasps
     for name in ("PIN-END-CYL LGSET[2]", "PIN-END-CYL LGSET[3]"):
@@ -77,7 +95,7 @@ def test_pin_end_grasp_sets_are_ruled_out_by_the_insertion(fixture, request):
     assert not grasps.result("PIN-END-CYL PGSET[1] TOP").accessible
 
 
-@pytest.mark.parametrize("fixture", ["project_hand", "thesis_hand"])
+@pytest.mark.parametrize("fixture", ["long_fingers", "thesis_hand"])
 def test_bar_y_faces_are_ruled_out_by_the_fingers_on_the_shaft_end(fixture, request):
     r = request.getfixturevalue(fixture).grasps.result("BAR LGSET Y/+Z")
     init = r.stage("INITIAL")
@@ -88,7 +106,7 @@ def test_bar_y_faces_are_ruled_out_by_the_fingers_on_the_shaft_end(fixture, requ
     assert r.gset.surface.within(union_all([x.ruled_out for x in by_shaft_end]))  # the shaft end alone rules it out
 
 
-@pytest.mark.parametrize("fixture", ["project_hand", "thesis_hand"])
+@pytest.mark.parametrize("fixture", ["long_fingers", "thesis_hand"])
 def test_shaft_end_lgsets_are_legal_throughout_and_lgset2_beats_lgset3(fixture, request):
     choice = request.getfixturevalue(fixture)
     g = choice.grasps
@@ -115,8 +133,8 @@ def test_thesis_hand_chooses_the_shaft_end_lgset2(thesis_hand):
     assert [c.name for c in thesis_hand.ranking] == ["SHAFT-END-CYL LGSET[2]", "SHAFT-END-CYL LGSET[3]"]
 
 
-def test_project_hand_chooses_the_bar_x_faces_beside_the_shaft_end(project_hand):
-    r = project_hand.grasps.result("BAR LGSET X/+Z")
+def test_long_fingers_choose_the_bar_x_faces_beside_the_shaft_end(long_fingers):
+    r = long_fingers.grasps.result("BAR LGSET X/+Z")
     init = r.stage("INITIAL")
     lowest = min(b.intervals[1].lo for b in init.legal.boxes)
     # the wrist rises over the shaft end's top (the box of a true cylinder's
@@ -125,18 +143,16 @@ def test_project_hand_chooses_the_bar_x_faces_beside_the_shaft_end(project_hand)
     assert {x.primitive for x in init.rulings} == {"SHAFT-END-CYL"}
     assert {x.volume for x in init.rulings} == {"WRIST"}
     assert {"PISTON", "VISE"} <= _obstacles(r, "DESTINATION")
-    assert project_hand.chosen.name == "BAR LGSET X/+Z"
-    assert [c.name for c in project_hand.ranking][:3] == ["BAR LGSET X/+Z", "SHAFT-END-CYL LGSET[2]", "SHAFT-END-CYL LGSET[3]"]
+    assert long_fingers.chosen.name == "BAR LGSET X/+Z"
+    assert [c.name for c in long_fingers.ranking][:3] == ["BAR LGSET X/+Z", "SHAFT-END-CYL LGSET[2]", "SHAFT-END-CYL LGSET[3]"]
 
 
-@pytest.mark.parametrize("fixture", ["project_hand", "thesis_hand"])
+@pytest.mark.parametrize("fixture", ["long_fingers", "thesis_hand"])
 def test_chosen_grasp_is_clear_at_the_start_and_on_the_pin(fixture, request):
     """Placed independently: the hand at the chosen grasp meets nothing, on raw
     coal (holes filled, so stricter) and on LAMA's intersection (holes kept)."""
     choice = request.getfixturevalue(fixture)
-    w = example_world(CELL)
-    if fixture == "thesis_hand":
-        w = replace(w, manipulator=replace(w.manipulator, finger=(0.25 * IN, 0.1 * IN, 0.3 * IN)))
+    w = _world(fixture)
     hand = w.manipulator.hand(choice.opening)
     for world, frame in ((w, choice.initial_hand_frame), (w.moved("ROD", ROD_DESTINATION), ROD_DESTINATION @ choice.hand_frame)):
         index = IntersectionIndex(Solid.from_part(p.part, p.pose, name=n) for n, p in world.placed_all().items())

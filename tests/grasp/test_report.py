@@ -18,13 +18,16 @@ def test_report_lists_every_grasp_set_and_the_chosen_grasp():
     by_name = {s["name"]: s for s in doc["grasp_sets"]}
     bar = by_name["BAR LGSET X/+Z"]
     assert bar["accessible"] and bar["units"] == ["in", "in"]
-    assert bar["legal"] == [[[pytest.approx(-0.1), pytest.approx(0.1)], [pytest.approx(-0.128, abs=1e-4), pytest.approx(0.31)]]]
-    assert {c["primitive"] for c in bar["ruled_out_by"]} == {"SHAFT-END-CYL"}
+    assert bar["legal"] == []  # the thesis's hand cannot reach the bar beneath the shaft end
+    assert {c["primitive"] for c in bar["ruled_out_by"]} == {"SHAFT-END-CYL", "BAR"}
     assert not by_name["PIN-END-CYL PGSET[1] TOP"]["accessible"]
     assert "not vertical" in by_name["PIN-END-CYL PGSET[1] TOP"]["reason"]
-    assert doc["chosen"]["grasp_set"] == "BAR LGSET X/+Z"
-    assert doc["chosen"]["hand"]["offset"][:2] == [pytest.approx(6.0), pytest.approx(4.0)]
-    assert "chosen: BAR LGSET X/+Z" in text and "not accessible (30)" in text
+    assert doc["chosen"]["grasp_set"] == "SHAFT-END-CYL LGSET[2]"
+    # between the shaft end's faces, over it, beside its hole
+    assert doc["chosen"]["hand"]["offset"][0] == pytest.approx(6.0)
+    assert abs(doc["chosen"]["hand"]["offset"][1] - 4.0) > 0.089 + 0.05
+    assert doc["chosen"]["opening"] == pytest.approx(0.114 + 2 * 0.005)
+    assert "chosen: SHAFT-END-CYL LGSET[2]" in text and "not accessible (30)" in text
     assert "ruled out at INITIAL: collision, WRIST with ROD SHAFT-END-CYL" in text
 
 

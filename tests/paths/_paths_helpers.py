@@ -23,23 +23,6 @@ from lama.tolerances import OVERLAP_EPS
 
 INCH = 0.0254
 
-#: The rod-onto-pin situation of thesis IV.8 (fig. 4.20) in the piston cell's
-#: parts: the pin clamped along x in the vise, reaching through one wall of the
-#: piston (upside down, its cavity open upward) to just inside the cavity; the
-#: rod upright on the table 4 in away.
-IV8_CELL = """
-(UNITS INCH)
-(INCLUDE "parts.lama")
-(MANIPULATOR LITTLE-ROBOT (WRIST 1.0 1.0 0.8) (FINGER 0.25 0.1 0.75)
-             (MAX-OPENING 1.5) (ACCURACY 0.005) (RESOLUTION 0.001)
-             (REACH (-12 -12 0) (12 12 12)))
-(TABLE (X 24) (Y 24))
-(VISE (AT 0 0) (JAW-LENGTH 1.5) (MAX-OPENING 2.0) (OPENING 0.161))
-(PLACE PISTON-PIN (AT 0.842 0 1.5) (ANGLES 0 PI/2 0))
-(PLACE PISTON (AT 1.2 0 1.5) (ANGLES PI 0 0))
-(PLACE ROD (AT 4 0 0.578))
-"""
-
 #: A peg pushed into a blind square bore in a housing, sticking out of it along
 #: +x: lifting it straight up is blocked by the bore's roof.
 HOLE_CELL = """

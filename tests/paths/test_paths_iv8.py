@@ -1,50 +1,76 @@
-"""The rod onto the pin (thesis IV.8, figs. 4.20 and 4.23).
+"""The rod onto the pin (thesis IV.8, figs. 4.20 and 4.23), as pick and place
+plans it on the example cell (examples/piston/rod-onto-pin.lama).
 
 The pin is clamped in the vise reaching through one wall of the piston (upside
-down, its cavity open upward); the rod stands on the table 4 in away, held by
-its shaft-end with the fingers on the flat faces (the thesis's LGSET[2] there).
-The insertion starts with the rod's small end in the cavity, its hole on the
-pin's axis just beside the pin's end.  "The simplest path causes a collision
-with the piston, a path rising above the highest point on the piston is used
-instead" (fig. 4.23); "the last part of the path brings the interaction volume
-of the rod in contact with that of the pin and that of the piston" (IV.8).
+down, its cavity open upward); the rod stands on the table.  The grasp is the
+one the grasp sets choose for the insertion (the shaft end's LGSET[2],
+tests/grasp/test_iv8.py); the hand comes down onto it (IV.1.3 (5)) and carries
+the rod to the insertion start, the small end in the cavity, its hole on the
+pin's axis just beside the pin's end (IV.1.3 (6)).  "The simplest path causes a
+collision with the piston, a path rising above the highest point on the piston
+is used instead" (fig. 4.23); "the last part of the path brings the interaction
+volume of the rod in contact with that of the pin and that of the piston"
+(IV.8).
 """
 
 import json
 
 import pytest
 
-from _paths_helpers import INCH, IV8_CELL, RawChecker, as_tuples, world_of
-from lama.geometry.frame import Frame
+from _paths_helpers import INCH, RawChecker, as_tuples
 from lama.paths import (
-    HAND,
-    Grip,
-    PathScene,
     approach_contacts,
     check_segment,
     clearance_height,
     path_report,
-    plan_path,
 )
+from lama.paths.pick import hand_start, plan_pick_and_place
 from lama.paths.tolerances import RISE_CLEARANCE
 from lama.tolerances import OVERLAP_EPS
+from tests.grasp._helpers import ROD_DESTINATION, ROD_INSERTION, example_world
 
-#: The hand on the rod's shaft-end: 0.466 in above the bar's centre, the
-#: fingertips 0.1 in below the shaft-end's centre, closing along its axis.
-GRIP = Grip("ROD", Frame.translation_only((0.0, 0.0, 0.366 * INCH)), 0.114 * INCH)
-#: The insertion start: the small end's centre on the pin's axis (1.2, 0, 1.5) in.
-ROD_AT_INSERTION = Frame.translation_only((1.2 * INCH, 0.0, 1.944 * INCH))
+ROD_AT_INSERTION = ROD_DESTINATION
 
 
 @pytest.fixture(scope="module")
-def iv8():
-    world = world_of(IV8_CELL)
-    start = GRIP.hand_pose(world.parts["ROD"].pose)
-    goal = GRIP.hand_pose(ROD_AT_INSERTION)
-    held = world.attach("ROD", HAND)
-    scene = PathScene.of(held, start, GRIP.opening)
-    planned = plan_path(scene, start, goal)
-    return world, held, scene, start, goal, planned
+def pick():
+    return plan_pick_and_place(example_world("piston/rod-onto-pin.lama"), ROD_INSERTION)
+
+
+@pytest.fixture(scope="module")
+def iv8(pick):
+    world = example_world("piston/rod-onto-pin.lama")
+    scene = pick.transfer_scene
+    planned = pick.transfer
+    return world, scene.world, scene, planned.path.start, planned.path.goal, planned
+
+
+@pytest.fixture(scope="module")
+def GRIP(pick):
+    return pick.grip
+
+
+def test_the_grip_is_the_chosen_grasp_on_the_shaft_end(pick):
+    assert pick.choice.chosen.name == "SHAFT-END-CYL LGSET[2]" and pick.rejected == ()
+    assert pick.grip.part == "ROD"
+    assert pick.grip.opening == pytest.approx(0.114 * INCH)  # closed on the shaft end's faces
+    assert pick.approach.path.goal.same(pick.transfer.path.start)
+    assert pick.grip.hand_pose(example_world("piston/rod-onto-pin.lama").parts["ROD"].pose).same(pick.grasp_pose)
+    assert pick.grip.hand_pose(ROD_AT_INSERTION).same(pick.transfer.path.goal)
+
+
+def test_the_hand_comes_down_onto_the_grasp_open(pick):
+    """IV.1.3 (5): from the hand's start, the straight way down would cut the rod;
+    the path rises above it and comes down vertically, fingers open."""
+    world = example_world("piston/rod-onto-pin.lama")
+    a = pick.approach
+    assert a.path.start.same(hand_start(world))
+    assert "ROD" in a.straight.blocking
+    w = a.path.waypoints
+    assert (w[-2].x, w[-2].y) == (w[-1].x, w[-1].y) and w[-2].z > w[-1].z  # the last leg is a descent
+    assert a.path.opening == pytest.approx(pick.choice.opening)
+    raw = RawChecker(world, a.path.start.as_tuple(), (), a.path.opening)
+    assert raw.overlaps_along(as_tuples(a.path), step=0.01 * INCH) == []
 
 
 def test_the_simplest_path_hits_the_piston(iv8):
@@ -60,7 +86,7 @@ def test_the_simplest_path_hits_the_piston(iv8):
     for c in piston:
         assert all(lo >= plo - 1e-9 for lo, plo in zip(c.box.lo, pb.lo))
         assert all(hi <= phi + 1e-9 for hi, phi in zip(c.box.hi, pb.hi))
-    raw = RawChecker(held, start.as_tuple(), ("ROD",), GRIP.opening)
+    raw = RawChecker(held, start.as_tuple(), ("ROD",), planned.path.opening)
     assert "PISTON" in {o for _, o, _ in raw.overlaps_along([start.as_tuple(), goal.as_tuple()], step=0.02 * INCH)}
 
 
@@ -86,7 +112,7 @@ def test_rising_above_the_piston_clears_it(iv8):
 
 def test_the_rise_above_path_is_clear_to_raw_coal(iv8):
     world, held, scene, start, goal, planned = iv8
-    raw = RawChecker(held, start.as_tuple(), ("ROD",), GRIP.opening)
+    raw = RawChecker(held, start.as_tuple(), ("ROD",), planned.path.opening)
     assert raw.overlaps_along(as_tuples(planned.path), step=0.01 * INCH) == []
 
 
@@ -137,20 +163,20 @@ def test_the_contact_ranges_are_what_raw_coal_sees(iv8):
     outside it, it does not (raw coal, the rod moved along X at the goal)."""
     world, held, scene, start, goal, planned = iv8
     contacts = approach_contacts(scene, planned.path)
-    raw = RawChecker(held, start.as_tuple(), ("ROD",), GRIP.opening)
+    raw = RawChecker(held, start.as_tuple(), ("ROD",), planned.path.opening)
     for r in contacts.ranges_of("PISTON", "X"):
         inside = 0.5 * (r.lo + r.hi)
         assert "PISTON" in {o for _, o, _ in raw.overlaps_at((goal.x + inside, goal.y, goal.z, goal.r))}
     assert raw.overlaps_at(goal.as_tuple()) == []
 
 
-def test_the_report_of_the_iv8_path(iv8):
+def test_the_report_of_the_iv8_path(iv8, GRIP):
     world, held, scene, start, goal, planned = iv8
     doc, text = path_report(world, "ROD", ROD_AT_INSERTION, "INCH", grip=GRIP)
     json.dumps(doc)
     assert doc["ok"] is True and doc["unit"] == "INCH"
     assert doc["path"]["method"] == "rise-above"
-    assert [round(w["z"], 3) for w in doc["path"]["waypoints"]] == [0.944, 2.849, 2.849, 2.31]
+    assert [round(w["z"], 3) for w in doc["path"]["waypoints"]] == [1.01, 2.915, 2.915, 2.376]
     assert doc["path"]["straight"]["clear"] is False and "PISTON" in doc["path"]["straight"]["blocking"]
     assert set(doc["unavoidable_contacts"]["solids"]) == {"PISTON", "PISTON-PIN"}
     assert "PISTON" in text and "rise-above" in text and "contacts unavoidable" in text

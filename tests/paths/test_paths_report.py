@@ -34,7 +34,11 @@ def test_the_rod_is_carried_over_the_vise_in_the_piston_cell(piston):
     goal = Frame(rod.rotation, rod.translation + [-8 * INCH, -3 * INCH, 0.0])
     doc, text = path_report(piston, "ROD", goal, "INCH")
     assert json.loads(json.dumps(doc)) == doc
-    assert doc["ok"] is True and doc["grip"]["stand_in"] is True
+    assert doc["ok"] is True and doc["grip"]["given"] is False
+    # The grasp is the one chosen for the move (IV.1.3 (1)-(4)), and the hand came down onto it.
+    assert doc["grasp"]["kind"] == "LGSET" and doc["grasp"]["grasp_set"].startswith("BAR LGSET")
+    assert doc["approach"]["waypoints"][-1] == pytest.approx(doc["path"]["waypoints"][0])
+    assert doc["approach"]["waypoints"][0] == pytest.approx({"x": 0.0, "y": 0.0, "z": 6.0, "r": 0.0})
     path = doc["path"]
     assert path["method"] == "rise-above"
     assert set(path["straight"]["blocking"]) == {"VISE"}
@@ -49,12 +53,15 @@ def test_the_rod_is_carried_over_the_vise_in_the_piston_cell(piston):
     assert z and all(r["range"][0] == pytest.approx(-0.005) and r["range"][1] < 0 for r in z)
     assert "rise-above" in text and "VISE" in text and "TABLE" in text
     # The waypoints re-checked with raw coal, the rod in the hand.
-    grip = simple_top_grip(piston, "ROD")
-    start = grip.hand_pose(rod)
+    start = tuple(ws[0][a] * (1.0 if a == "r" else INCH) for a in "xyzr")
     held = piston.attach("ROD", HAND)
-    raw = RawChecker(held, start.as_tuple(), ("ROD",), grip.opening)
+    raw = RawChecker(held, start, ("ROD",), doc["grip"]["opening"] * INCH)
     pts = [(w["x"] * INCH, w["y"] * INCH, w["z"] * INCH, w["r"]) for w in ws]
     assert raw.overlaps_along(pts, step=0.02 * INCH) == []
+    # ... and the approach, the rod on the table, the fingers open.
+    approach = [(w["x"] * INCH, w["y"] * INCH, w["z"] * INCH, w["r"]) for w in doc["approach"]["waypoints"]]
+    raw = RawChecker(piston, approach[0], (), doc["grasp"]["opening"] * INCH)
+    assert raw.overlaps_along(approach, step=0.02 * INCH) == []
 
 
 def test_a_goal_in_collision_is_a_failed_report_with_evidence(piston):
@@ -62,17 +69,20 @@ def test_a_goal_in_collision_is_a_failed_report_with_evidence(piston):
     doc, text = path_report(piston, "ROD", goal, "INCH")
     json.dumps(doc)
     assert doc["ok"] is False
-    assert doc["error"]["kind"] == "EndpointInCollision" and doc["error"]["which"] == "goal"
+    assert doc["error"]["kind"] == "PartPoseInCollision" and doc["error"]["stage"] == "DESTINATION"
     assert "VISE" in doc["error"]["blocking"]
+    assert {i["solid"] for i in doc["error"]["intersections"]} == {"VISE"}
+    assert all(i["depth"] > 0 for i in doc["error"]["intersections"])
     assert text.splitlines()[-1].startswith("blocked by: ") and "VISE" in text
 
 
-def test_a_goal_that_tilts_the_hand_is_out_of_reach(piston):
+def test_a_goal_that_tilts_the_part_leaves_no_grasp(piston):
+    """Tilted, no grasp set's principal axis stays vertical at the goal (IV.5)."""
     rod = piston.parts["ROD"].pose
     goal = Frame(rot_x(0.3) @ rod.rotation, rod.translation + [0.0, -2 * INCH, 0.5 * INCH])
     doc, text = path_report(piston, "ROD", goal, "INCH")
-    assert doc["ok"] is False and doc["error"]["kind"] == "OutOfReach"
-    assert "tilt" in text
+    assert doc["ok"] is False and doc["error"]["kind"] == "NoPickAndPlace"
+    assert "expected a legal grasp of ROD" in text
 
 
 def test_an_unknown_part_is_a_user_error(piston):
@@ -118,5 +128,5 @@ def test_a_part_too_wide_for_the_hand_is_a_failed_report():
 (PLACE SLAB (AT 0 0 0.25))
 """)
     doc, text = path_report(world, "SLAB", Frame.translation_only((3 * INCH, 0.0, 0.25 * INCH)), "INCH")
-    assert doc["ok"] is False and doc["error"]["kind"] == "NoGrip"
-    assert doc["error"]["width"] == pytest.approx(2 * INCH) and "fit between the fingers" in text
+    assert doc["ok"] is False and doc["error"]["kind"] == "NoPickAndPlace"
+    assert "expected a legal grasp of SLAB" in text

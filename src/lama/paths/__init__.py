@@ -16,8 +16,10 @@ One module per step (STYLE: a pipeline stage a module):
   straight, rise above, sample.
 - :mod:`~lama.paths.approach` -- the contacts the manipulator's accuracy makes
   unavoidable near the target, with their ranges (IV.7.2, V.2.2).
-- :mod:`~lama.paths.grip` -- :class:`Grip` and a stand-in grip from above
-  until grasp choice (IV.6, :mod:`lama.grasp`) is wired in.
+- :mod:`~lama.paths.grip` -- :class:`Grip` and a stand-in grip from above.
+- :mod:`~lama.paths.pick` -- pick and place (IV.1.3): the grasp chosen
+  (:mod:`lama.grasp`), the hand's approach to it and the part's transfer,
+  backtracking to the next grasp set when a leg cannot be planned.
 - :mod:`~lama.paths.report` -- :func:`path_report` for ``lama path``.
 - :mod:`~lama.paths.kernel` -- the coal shapes and the broad phase the checks share.
 - :mod:`~lama.paths.errors` -- failures with their evidence.
@@ -28,6 +30,17 @@ from lama.paths.approach import ApproachContacts, ContactRange, approach_contact
 from lama.paths.errors import EndpointInCollision, NoPathFound, OutOfReach, PathPlanningError, RiseAboveFailed
 from lama.paths.grip import Grip, NoGrip, simple_top_grip
 from lama.paths.path import HandPose, Path, Reach
+from lama.paths.pick import (
+    NoPickAndPlace,
+    PartPoseInCollision,
+    PickAndPlace,
+    Rejected,
+    grip_of,
+    hand_start,
+    plan_approach,
+    plan_pick_and_place,
+    plan_transfer,
+)
 from lama.paths.planner import PathOptions, PathPlanner, PlannedPath, plan_path
 from lama.paths.report import path_report
 from lama.paths.rise import Leg, clearance_height, rise_above
@@ -57,6 +70,10 @@ __all__ = [
     "Leg",
     "NoGrip",
     "NoPathFound",
+    "NoPickAndPlace",
+    "PartPoseInCollision",
+    "PickAndPlace",
+    "Rejected",
     "OutOfReach",
     "Path",
     "PathCheck",
@@ -74,8 +91,13 @@ __all__ = [
     "check_pose",
     "check_segment",
     "clearance_height",
+    "grip_of",
+    "hand_start",
     "path_report",
+    "plan_approach",
     "plan_path",
+    "plan_pick_and_place",
+    "plan_transfer",
     "pose_blocker",
     "pose_is_clear",
     "query_box",

@@ -1,10 +1,12 @@
-"""A stand-in grip for planning a part's path before grasp choice is wired in.
+"""The grip a path is planned for, and a plain stand-in grip from above.
 
 Grasp sets and their choice are the thesis's IV.4-IV.6 and live in
 :mod:`lama.grasp`; a path is planned *for* a grip.  :class:`Grip` is the value
 the path layer needs from one: where the hand is in the part's frame and how
-far it is open.  :func:`simple_top_grip` gives a plain one from above so that
-``lama path`` works on any cell: the hand over the centre of the part's extent,
+far it is open (:func:`lama.paths.pick.grip_of` makes one from a grasp choice;
+``lama path`` plans with that).  :func:`simple_top_grip` gives a plain one from
+above, for benchmarks and for callers that want no grasp analysis: the hand
+over the centre of the part's extent,
 its fingers closing across its narrowest horizontal extent, the fingertips
 :data:`~lama.paths.tolerances.GRIP_HEIGHT_FRACTION` of the part's height below
 its top.  It is checked for collisions by the planner like any start pose; it

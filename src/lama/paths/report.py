@@ -7,12 +7,15 @@ failure is a report too (``"ok": false`` with the failure's evidence: the
 command line exits 1 on it); a mistake in the input (an unknown part) raises
 :class:`lama.errors.LamaUserError` (exit 2).
 
-The report holds, in order: the grip used (until grasp choice is wired in, the
-stand-in of :func:`lama.paths.grip.simple_top_grip` unless one is given); the
-straight segment's check -- what it hits and where, the evidence for
-avoidance; the path (method, waypoints, length, each segment's method); the
-sampling queries, if any; and the contacts the manipulator's accuracy makes
-unavoidable near the target, with their ranges, for the Feedback Planner.
+The report holds, in order: the grasp -- unless a grip is given, the one pick
+and place chooses for carrying the part to ``goal_pose`` (thesis IV.1.3 (1)-(4),
+:func:`lama.paths.pick.plan_pick_and_place`), with the grasp sets given up
+because the hand could not reach or carry them -- and the hand's approach to it
+(IV.1.3 (5)); the straight segment's check of the transfer -- what it hits and
+where, the evidence for avoidance; the transfer path (IV.1.3 (6): method,
+waypoints, length, each segment's method); the sampling queries, if any; and
+the contacts the manipulator's accuracy makes unavoidable near the target, with
+their ranges, for the Feedback Planner.
 """
 
 from __future__ import annotations
@@ -21,7 +24,9 @@ from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.paths.approach import ApproachContacts, approach_contacts
 from lama.paths.errors import OutOfReach, PathPlanningError
-from lama.paths.grip import Grip, simple_top_grip
+from lama.grasp import GraspOptions, Operation
+from lama.paths.grip import Grip
+from lama.paths.pick import PickAndPlace, plan_pick_and_place
 from lama.paths.path import HandPose
 from lama.paths.planner import PathOptions, PathPlanner, PlannedPath
 from lama.paths.scene import HAND, PathScene
@@ -71,10 +76,32 @@ def _contacts_text(contacts: ApproachContacts, k: float, u: str) -> list[str]:
     return lines
 
 
+def _grasp_doc(pick: PickAndPlace, k: float) -> dict:
+    c = pick.choice
+    hand = HandPose.of(c.initial_hand_frame)
+    return {"grasp_set": c.chosen.name, "kind": c.chosen.label, "parameters": list(c.chosen.params),
+            "opening": c.opening * k, "hand": _pose_dict(hand, k),
+            "rejected": [r.to_dict() for r in pick.rejected]}
+
+
+def _path_lines(planned: PlannedPath, k: float, u: str) -> list[str]:
+    lines = [f"path: {planned.method}, {len(planned.path)} waypoints, {planned.path.length() * k:.4g} {u}"
+             + (f", R turns {planned.path.turn():.4g}" if planned.path.turn() else "")]
+    for i, w in enumerate(planned.path.waypoints):
+        how = "" if i == 0 else f"  ({planned.legs[i - 1].method})"
+        lines.append(f"  {i + 1:2d} {_pose_text(w, k)}{how}")
+    for q in planned.queries:
+        lines.append(f"  RRT-Connect query: {q.status}, {q.motions_checked} motions checked, "
+                     f"{q.raw_waypoints} waypoints shortcut to {q.waypoints}")
+    return lines
+
+
 def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INCH", *,
-                grip: Grip | None = None, options: PathOptions | None = None) -> tuple[dict, str]:
+                grip: Grip | None = None, options: PathOptions | None = None,
+                grasp_options: GraspOptions = GraspOptions()) -> tuple[dict, str]:
     """Plan ``part_name``'s path to ``goal_pose`` (the part's frame in the table's)
-    and report it as (JSON-ready dict, text); see the module notes."""
+    and report it as (JSON-ready dict, text); see the module notes.  With
+    ``grip`` the part is held that way and no grasp or approach is planned."""
     if unit not in LENGTH_UNITS:
         raise LamaModelError(f"expected a length unit ({', '.join(LENGTH_UNITS)}), found {unit}")
     if part_name not in world.parts:
@@ -85,21 +112,34 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
     u = _abbrev(unit)
     doc: dict = {"part": part_name, "unit": unit, "angle_unit": "RADIAN"}
     lines = [f"path of {part_name} (lengths in {u}, R in radians)"]
+    placed = world.parts[part_name]
     try:
-        g = grip if grip is not None else simple_top_grip(world, part_name)
-        placed = world.parts[part_name]
-        start = g.hand_pose(placed.pose)
-        try:
-            goal = g.hand_pose(goal_pose)
-        except ValueError as e:
-            raise OutOfReach(f"the goal needs the hand to tilt: {e}", None, ("rotation about a horizontal axis",)) from None
+        if grip is None:
+            op = Operation(part_name, (goal_pose,), name=f"MOVE {part_name}")
+            pick = plan_pick_and_place(world, op, grasp_options=grasp_options, path_options=options)
+            g, planned, scene = pick.grip, pick.transfer, pick.transfer_scene
+            start, goal = planned.path.start, planned.path.goal
+            doc["grasp"] = _grasp_doc(pick, k)
+            doc["approach"] = pick.approach.to_dict(unit)
+            lines.append(f"grasp: {pick.choice.chosen.name} ({pick.choice.chosen.label}), "
+                         f"hand at {_pose_text(start, k)}, open {pick.choice.opening * k:.4g} {u} on the way down")
+            for r in pick.rejected:
+                lines.append(f"  given up: {r.grasp_set} ({r.leg.lower()}: {r.error.message})")
+            lines.append("approach (the hand, empty):")
+            lines.extend("  " + line for line in _path_lines(pick.approach, k, u))
+        else:
+            g = grip
+            start = g.hand_pose(placed.pose)
+            try:
+                goal = g.hand_pose(goal_pose)
+            except ValueError as e:
+                raise OutOfReach(f"the goal needs the hand to tilt: {e}", None, ("rotation about a horizontal axis",)) from None
+            held = world if placed.holder == HAND else world.attach(part_name, HAND)
+            scene = PathScene.of(held, start, g.opening)
+            planned = PathPlanner(scene, options).plan(start, goal)
         doc["grip"] = {"opening": g.opening * k, "hand_start": _pose_dict(start, k), "hand_goal": _pose_dict(goal, k),
-                       "stand_in": grip is None}
-        lines.append(f"grip: {'stand-in from above, ' if grip is None else ''}open {g.opening * k:.4g} {u}; "
-                     f"hand from {_pose_text(start, k)} to {_pose_text(goal, k)}")
-        held = world if placed.holder == HAND else world.attach(part_name, HAND)
-        scene = PathScene.of(held, start, g.opening)
-        planned: PlannedPath = PathPlanner(scene, options).plan(start, goal)
+                       "given": grip is not None}
+        lines.append(f"carry: closed on {g.opening * k:.4g} {u}; hand from {_pose_text(start, k)} to {_pose_text(goal, k)}")
     except PathPlanningError as e:
         doc["ok"] = False
         doc["error"] = e.evidence()
@@ -112,14 +152,7 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
     doc["path"] = planned.to_dict(unit)
     doc["unavoidable_contacts"] = contacts.to_dict(unit)
     lines.append(_straight_text(planned.straight, u))
-    lines.append(f"path: {planned.method}, {len(planned.path)} waypoints, {planned.path.length() * k:.4g} {u}"
-                 + (f", R turns {planned.path.turn():.4g}" if planned.path.turn() else ""))
-    for i, w in enumerate(planned.path.waypoints):
-        how = "" if i == 0 else f"  ({planned.legs[i - 1].method})"
-        lines.append(f"  {i + 1:2d} {_pose_text(w, k)}{how}")
-    for q in planned.queries:
-        lines.append(f"  RRT-Connect query: {q.status}, {q.motions_checked} motions checked, "
-                     f"{q.raw_waypoints} waypoints shortcut to {q.waypoints}")
+    lines.extend(_path_lines(planned, k, u))
     lines.extend(_contacts_text(contacts, k, u))
     return doc, "\n".join(lines)
 

@@ -8,6 +8,7 @@ additions.  They belong with :mod:`lama.tolerances` and can move there.
 
 from __future__ import annotations
 
+import lama.spatial.world as _world
 import lama.tolerances as _tolerances
 
 import math
@@ -31,9 +32,11 @@ ANGLE_EPS = _tolerances.PATH_ANGLE_EPS  # see lama.tolerances
 #: "spins through" the limit and R is interpolated linearly.
 R_LIMITS = (-math.pi, math.pi)
 
-#: The reach in z of a manipulator whose cell gives no REACH: 12 in above the
-#: table (the default of :class:`lama.spatial.world.Manipulator`).
-DEFAULT_REACH_HEIGHT = 12.0 * INCH
+#: The reach in z of a manipulator whose cell gives no REACH (defined once, in
+#: :mod:`lama.spatial.world`, for the planner and every backend).
+DEFAULT_REACH_HEIGHT = _world.DEFAULT_REACH_HEIGHT
+#: The hand's start when the cell gives none (see :mod:`lama.spatial.world`).
+DEFAULT_START_HEIGHT = _world.DEFAULT_START_HEIGHT
 
 # --- swept volumes along a segment (IV.7.1) -----------------------------------------
 
@@ -110,6 +113,7 @@ __all__ = [
     "CONTACT_RANGE_EPS",
     "CONTACT_RANGE_STEPS",
     "DEFAULT_REACH_HEIGHT",
+    "DEFAULT_START_HEIGHT",
     "DEFAULT_SEED",
     "GRIP_HEIGHT_FRACTION",
     "POSE_EPS",

@@ -44,6 +44,7 @@ from enum import Enum
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Mapping, Protocol, Union, runtime_checkable
 
+import lama.spatial.world as _world
 from lama.errors import LamaError
 from lama.geometry.frame import Frame
 from lama.tolerances import FORCE_EQ_TOL
@@ -343,12 +344,10 @@ class ManipulatorBackend(Protocol):
         """Make one motion; raise :class:`MotionRejected` before moving if it cannot."""
 
 
-#: The hand's start when nothing is given: above the table's centre, this high
-#: (metres), fully open -- the same for every backend.
-DEFAULT_START_HEIGHT = 6.0 * 0.0254
-#: Default reach of z above the table when the manipulator names no REACH
-#: (LANGUAGE.md 4, lama.spatial.world).
-DEFAULT_REACH_Z = 12.0 * 0.0254
+#: The hand's start when nothing is given and the default reach of z above the
+#: table: defined once, in lama.spatial.world, for the planner and every backend.
+DEFAULT_START_HEIGHT = _world.DEFAULT_START_HEIGHT
+DEFAULT_REACH_Z = _world.DEFAULT_REACH_HEIGHT
 #: The rotation axes among the canonical ones.
 ROTATION_AXES = ("RX", "RY", "R", "VRX", "VRY", "VRZ")
 

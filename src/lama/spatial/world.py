@@ -34,6 +34,14 @@ INCH = 0.0254
 #: grip G; the vise's rotation about the table's y axis VRY and its grip VG.
 LITTLE_ROBOT_AXES = ("X", "Y", "Z", "R", "G", "VRY", "VG")
 
+#: How high the hand's origin can go above the table when the manipulator names
+#: no REACH (metres; LANGUAGE.md 4) -- for the path planner and every backend.
+DEFAULT_REACH_HEIGHT = 12.0 * INCH
+#: The hand's start when the cell gives none: above the table's centre (x = y =
+#: 0, R = 0), this high (metres), fully open -- for the backends and the
+#: planner's approach alike.
+DEFAULT_START_HEIGHT = 6.0 * INCH
+
 
 @dataclass(frozen=True)
 class Manipulator:
