@@ -1,0 +1,84 @@
+"""Pick and place (thesis IV.1.3) on a cell nobody tuned it to: a block hemmed in
+on three sides, carried out of its corner to the open table.
+
+Everything LAMA plans is re-checked independently: the hand at the chosen grasp
+and along both legs with raw coal on the convex pieces (``RawChecker``, sharing
+no code with ``lama.paths``), at 0.01 in steps.
+"""
+
+import json
+
+import pytest
+
+from _paths_helpers import INCH, RawChecker, as_tuples, world_of
+from lama.geometry.frame import Frame
+from lama.grasp import Operation
+from lama.paths import HAND, HandPose, NoPickAndPlace, PartPoseInCollision, hand_start, plan_pick_and_place
+from tests.grasp.test_prune import HEMMED
+
+#: Out of the corner, onto the open table 3 in away (turned a quarter turn).
+GOAL = Frame.from_offset_angles((3.0 * INCH, -1.0 * INCH, 0.4 * INCH), (0.0, 0.0, 1.5707963267948966))
+
+
+@pytest.fixture(scope="module")
+def hemmed():
+    return world_of(HEMMED)
+
+
+@pytest.fixture(scope="module")
+def pick(hemmed):
+    return plan_pick_and_place(hemmed, Operation("BLOCK", (GOAL,), name="MOVE BLOCK"))
+
+
+def test_the_grasp_is_the_reachable_one(pick):
+    # only the x faces from above between the side walls remain (tests/grasp/test_prune.py)
+    assert pick.choice.chosen.name == "BLOCK-BODY LGSET X/+Z"
+    assert pick.rejected == ()
+
+
+def test_the_hand_reaches_the_grasp_without_touching_anything(pick, hemmed):
+    a = pick.approach
+    assert a.path.start.same(hand_start(hemmed))
+    assert a.path.goal.same(HandPose.of(pick.choice.initial_hand_frame))
+    # It comes down between the side walls from above (the hand starts over the
+    # table's centre, where the block is: straight down is clear).
+    w = a.path.waypoints
+    drift = ((w[-2].x - w[-1].x) ** 2 + (w[-2].y - w[-1].y) ** 2) ** 0.5
+    assert w[-2].z - w[-1].z > 1.2 * INCH and drift < 0.01 * INCH
+    raw = RawChecker(hemmed, w[0].as_tuple(), (), a.path.opening)
+    assert raw.overlaps_along(as_tuples(a.path), step=0.01 * INCH) == []
+    # The fingers stand open around the block at the grasp.
+    assert a.path.opening == pytest.approx(pick.choice.opening)
+    assert a.path.opening > 0.8 * INCH
+
+
+def test_the_block_is_carried_out_without_touching_anything(pick, hemmed):
+    t = pick.transfer
+    assert t.path.start.same(pick.grasp_pose)
+    assert t.path.goal.same(pick.grip.hand_pose(GOAL))
+    held = hemmed.attach("BLOCK", HAND)
+    raw = RawChecker(held, t.path.start.as_tuple(), ("BLOCK",), t.path.opening)
+    assert raw.overlaps_along(as_tuples(t.path), step=0.01 * INCH) == []
+    # Straight out would drag it through a wall; it rises above them.
+    assert t.method == "rise-above" and set(t.straight.blocking) & {"LEFT-WALL", "RIGHT-WALL", "BACK-WALL"}
+    assert max(p.z for p in t.path.waypoints) > 1.2 * INCH
+
+
+def test_a_hand_that_cannot_start_gives_up_every_grasp_with_its_evidence(hemmed):
+    inside = HandPose(-0.85 * INCH, 0.05 * INCH, 0.2 * INCH, 0.0)  # the wrist in the left wall
+    with pytest.raises(NoPickAndPlace) as e:
+        plan_pick_and_place(hemmed, Operation("BLOCK", (GOAL,)), start=inside)
+    err = e.value
+    assert [r.grasp_set for r in err.rejected] == ["BLOCK-BODY LGSET X/+Z"]  # the one legal set, tried
+    assert {r.leg for r in err.rejected} == {"APPROACH"}
+    assert err.rejected[0].error.which == "start"
+    assert "LEFT-WALL" in err.blocking
+    json.dumps(err.evidence())
+
+
+def test_a_destination_inside_a_wall_is_refused_before_any_grasp(hemmed):
+    into = Frame.translation_only((-0.6 * INCH, 0.0, 0.4 * INCH))
+    with pytest.raises(PartPoseInCollision) as e:
+        plan_pick_and_place(hemmed, Operation("BLOCK", (into,)))
+    assert e.value.stage == "DESTINATION" and e.value.blocking == ("LEFT-WALL",)
+    assert all(i.depth > 0 for i in e.value.intersections)
