@@ -206,6 +206,34 @@ def main() -> None:
               f"{t * 1e3:8.1f} ms (min {min(times) * 1e3:.0f}, max {max(times) * 1e3:.0f}) "
               f"= {t / units[key]:7.2f} baseline checks; motion checks median {int(np.median(checks))} (max {max(checks)})")
 
+    pick_rows()
+
+
+def pick_rows() -> None:
+    """Pick and place (IV.1.3): grasp choice, approach and transfer, each timed, in
+    units of the baseline's check of the straight transfer segment."""
+    from lama.grasp import Operation, legal_grasps
+    from lama.paths.pick import plan_approach, plan_transfer
+    from lama.grasp import choose
+    from tests.grasp.test_prune import HEMMED
+
+    print("\n3. pick and place (IV.1.3): grasp ranges and choice, the approach, the transfer;")
+    print("   time of each, and the total in units of the baseline's check of the straight transfer")
+    hemmed = world_of(HEMMED)
+    away = Frame.from_offset_angles((3.0 * INCH, -1.0 * INCH, 0.4 * INCH), (0.0, 0.0, math.pi / 2))
+    cases = [("piston", "IV.8: rod onto the pin", example_world("piston/rod-onto-pin.lama"), ROD_INSERTION),
+             ("hemmed", "block out of its corner", hemmed, Operation("BLOCK", (away,)))]
+    for cell_name, label, world, op in cases:
+        t_total, pick = timed(lambda: plan_pick_and_place(world, op), 3)
+        t_grasp, choice = timed(lambda: choose(legal_grasps(world, op), world), 3)
+        t_app, _ = timed(lambda: plan_approach(world, choice, pick.approach.path.start), 3)
+        t_tr, _ = timed(lambda: plan_transfer(world, choice), 3)
+        scene = pick.transfer_scene
+        unit = timed(lambda: Discretised(scene).collides(pick.transfer.path.start, pick.transfer.path.goal))[0]
+        print(f"  {cell_name:8s} {label:24s} {choice.chosen.name:24s} total {t_total * 1e3:7.1f} ms = "
+              f"{t_total / unit:5.2f} baseline checks (grasp {t_grasp * 1e3:.1f} ms, approach {t_app * 1e3:.1f} ms "
+              f"[{pick.approach.method}], transfer {t_tr * 1e3:.1f} ms [{pick.transfer.method}])")
+
 
 if __name__ == "__main__":
     main()
