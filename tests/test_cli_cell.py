@@ -66,6 +66,32 @@ def test_path_prints_a_collision_free_path():
     assert doc["ok"] is True
     r = lama("path", "examples/piston/cell.lama", "--part", "NOSUCH", "--to", "3 3 0.0805")
     assert r.returncode == 2 and "parts:" in r.stderr
+    # the path is planned for the grasp chosen for the move, and the hand's approach to it
+    assert doc["grasp"]["grasp_set"].startswith("PIN ") and doc["grip"]["given"] is False
+    assert doc["approach"]["waypoints"][-1] == pytest.approx(doc["path"]["waypoints"][0])
+
+
+def test_grasp_at_the_start_and_at_a_destination():
+    """IV.8 from the command line: the shaft end's LGSET[2] at the start; with the
+    rod's destination on the pin (--to), the pin end's sets are ruled out there."""
+    r = lama("grasp", "examples/piston/rod-onto-pin.lama", "--part", "ROD", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["chosen"]["grasp_set"] == "SHAFT-END-CYL LGSET[2]" and doc["destination"] is None
+    r = lama("grasp", "examples/piston/rod-onto-pin.lama", "--part", "ROD", "--to", "1.045 0 1.944", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["destination"]["offset"] == pytest.approx([1.045, 0.0, 1.944])
+    assert doc["chosen"]["grasp_set"] == "SHAFT-END-CYL LGSET[2]"
+    sets = {s["name"]: s for s in doc["grasp_sets"]}
+    assert {"PISTON", "PISTON-PIN"} <= {c["obstacle"] for c in sets["PIN-END-CYL LGSET[2]"]["ruled_out_by"]
+                                        if c["stage"] == "DESTINATION"}
+    r = lama("grasp", "examples/piston/rod-onto-pin.lama", "--part", "ROD", "--to", "1.045 0 1.944")
+    assert r.returncode == 0 and r.stdout.startswith("grasps of ROD at its initial position and at the destination")
+    r = lama("grasp", "examples/piston/rod-onto-pin.lama", "--part", "ROD", "--angles", "0 0 0")
+    assert r.returncode == 2 and "expected --to with --angles" in r.stderr
+    r = lama("grasp", "examples/piston/rod-onto-pin.lama", "--part", "ROD", "--to", "1.045 0")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
 
 
 def test_mjcf_writes_a_model_mujoco_loads(tmp_path):

@@ -204,7 +204,14 @@ def cmd_grasp(args) -> int:
     from lama.grasp.report import grasp_report
 
     model, world, _ = load_world(args.cell)
-    doc, text = grasp_report(world, args.part.upper(), model.unit)
+    destination = None
+    if args.to is not None:
+        destination = _pose_argument(args.to, args.angles, model.unit)
+    elif args.angles is not None:
+        from lama.errors import LamaUserError
+
+        raise LamaUserError("expected --to with --angles (the destination's position), found --angles alone")
+    doc, text = grasp_report(world, args.part.upper(), model.unit, destination=destination)
     _emit(args, doc, text)
     return EXIT_OK if doc.get("chosen") else EXIT_FAILED
 
@@ -327,6 +334,8 @@ def build_parser() -> argparse.ArgumentParser:
     gr = sub.add_parser("grasp", help="a part's grasp sets, their legal ranges and the chosen grasp")
     gr.add_argument("cell", metavar="CELL")
     gr.add_argument("--part", required=True, help="the part to grasp")
+    gr.add_argument("--to", metavar="'X Y Z'", help="where the part goes: its grasp must be legal there too (the cell's unit)")
+    gr.add_argument("--angles", metavar="'AX AY AZ'", help="the destination's angles (radians, or (DEGREES ...))")
     gr.add_argument("--json", action="store_true", help="print one JSON document")
     gr.set_defaults(func=cmd_grasp)
 

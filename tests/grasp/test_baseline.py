@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lama.grasp import Operation, legal_grasps
+from lama.grasp import GraspOptions, Operation, legal_grasps
 from lama.grasp.baseline import BaselineOptions, generate_and_test
 
 from tests.grasp._helpers import IN, world_from
@@ -42,3 +42,22 @@ def test_baseline_tells_why_a_grasp_fails():
     g = legal_grasps(w, op).result("BLOCK-BODY LGSET Y/+Z").gset
     t = HandTester(w, op, g).test((0.0, 0.0), explain=True)
     assert not t.legal and ("INITIAL", "BACK-WALL", "BACK-WALL-BODY") in t.hits
+
+
+def test_baseline_sees_the_uncertain_neighbour_as_the_grasp_sets_do():
+    """A box part in front of the block, its position uncertain by 0.15 in: both
+    methods keep the fingers off its interaction volume (IV.2), and agree."""
+    w = world_from(HEMMED + "(OBJECT (TYPE RECT) (X 0.3) (Y 0.3) (Z 1.0) (NAME CRATE-BODY))\n(PART CRATE CRATE-BODY)\n"
+                   "(PLACE CRATE (AT -0.2 -0.8 0.5) (UNCERTAINTY (POSITION 0.15)))\n")
+    op = Operation("BLOCK")
+    exact = legal_grasps(w, op)
+    nominal = legal_grasps(w, op, GraspOptions(uncertainty=False))
+    name = "BLOCK-BODY LGSET X/+Z"
+    assert exact.result(name).legal.measure() < nominal.result(name).legal.measure() - 1e-9
+    base = generate_and_test(w, op, baseline=BaselineOptions(spacing=0.04 * IN))
+    (s,) = [s for s in base.sets if s.gset.name == name]
+    legal = exact.result(name).legal
+    inside = legal.contains_points(s.points)
+    near = np.array([legal.distance(p) < 1e-6 and not legal.contains_points(p[None])[0] for p in s.points])
+    assert np.array_equal(inside | near, s.legal | near)  # the same verdicts off the boundary
+    assert s.legal.sum() < len(s.points)

@@ -43,7 +43,7 @@ from lama.geometry.frame import Frame
 from lama.grasp.choose import centre_of_mass, score_point
 from lama.grasp.gsets import GraspSet, tailor
 from lama.grasp.operation import Operation, stages, still_accessible
-from lama.grasp.prune import GraspOptions, GraspScene, box_solid, opening_for
+from lama.grasp.prune import GraspOptions, GraspScene, box_solid, grip_error, opening_for
 from lama.grasp.tolerances import AREA_TIE_RATIO, DISTANCE_TIE_STEP, MOUTH_DEPTH
 from lama.spatial.intersection import Solid, distance, intersect
 from lama.spatial.swept import translation_hull_all
@@ -109,7 +109,9 @@ class HandTester:
         self.options = options
         self.z_only = options.tailored(self.manipulator)
         self.clearance = options.clearance_for(self.manipulator)
-        self.opening = opening_for(gset, self.manipulator, self.clearance)
+        # the part's own uncertainty opens the fingers wider, as pruning does (IV.2, V.1)
+        self.slack = grip_error(gset, world).squeeze if options.uncertainty else 0.0
+        self.opening = opening_for(gset, self.manipulator, self.clearance, self.slack)
         self.stages = stages(world, operation)
         self.scenes = {} if scenes is None else scenes
         self.queries = 0
@@ -124,7 +126,7 @@ class HandTester:
     def _thick_fingers(self) -> tuple[ConvexPolyhedron, ...]:
         fx, fy, fz = self.manipulator.finger
         g2 = self.opening / 2.0
-        inner = g2 - self.clearance - MOUTH_DEPTH
+        inner = g2 - self.clearance - self.slack - MOUTH_DEPTH
         return (box_solid((inner, -fy / 2, 0.0), (g2 + fx, fy / 2, fz)), box_solid((-g2 - fx, -fy / 2, 0.0), (-inner, fy / 2, fz)))
 
     def _mouth_solids(self) -> tuple[tuple[str, ConvexPolyhedron], ...]:
@@ -142,7 +144,7 @@ class HandTester:
     def _scene(self, at: World, excluded) -> GraspScene:
         key = (id(at), excluded)
         if key not in self.scenes:
-            self.scenes[key] = GraspScene(at, excluded)
+            self.scenes[key] = GraspScene(at, excluded, grasped=self.gset.part, uncertainty=self.options.uncertainty)
         return self.scenes[key]
 
     def test(self, params, explain: bool = False) -> GraspTest:

@@ -18,9 +18,17 @@ The scoring, in full:
 
 - Each grasp set with a legal range left over the operation is a candidate.
   Its *robust* range is the legal range eroded by the manipulator's accuracy
-  (an angle by the accuracy over the grasp set's radius; angles wrap where the
-  range is periodic): the grasps from which a positioning error within the
-  accuracy still lands on a legal grasp.
+  plus the grasped part's own uncertainty along each parameter (an angle by
+  that length over the grasp set's radius; angles wrap where the range is
+  periodic): the grasps from which a positioning error within the accuracy,
+  with the part anywhere its declared POSITION, ANGLE and TILT allow, still
+  lands on a legal grasp.  The part's share (:func:`lama.grasp.prune.grip_error`,
+  beyond thesis IV.2, which takes the grasped object's uncertainty as
+  negligible) is its displacement projected on the directions the parameter
+  moves the hand, plus, for a turn, the turn times the largest distance from
+  the part's origin to the gripped primitive (grown by the displacement): a
+  conservative bound.  Without uncertainty, or with ``GraspOptions.uncertainty``
+  off, it is the accuracy alone.
 - The candidate's point is the one of its robust range (or, when that is
   empty, of its legal range) whose grip point -- the centre of the fingers'
   contact -- lies nearest the part's centre of gravity (exactly for an LGSET
@@ -50,7 +58,7 @@ from lama.geometry.frame import Frame
 from lama.geometry.parts import Part
 from lama.grasp.gsets import GraspKind, GraspSet
 from lama.grasp.operation import GraspSetResult, Operation, OperationGrasps, legal_grasps
-from lama.grasp.prune import GraspOptions, opening_for
+from lama.grasp.prune import GraspOptions, GripError, opening_for
 from lama.grasp.tolerances import AREA_TIE_RATIO, CHOICE_LATTICE, DISTANCE_TIE_STEP, SLIVER_WIDTH
 from lama.spatial.boxes import Box, BoxSet, union_all
 from lama.spatial.world import World
@@ -123,9 +131,11 @@ def period(gset: GraspSet) -> float | None:
     return None
 
 
-def margins(gset: GraspSet, accuracy: float) -> np.ndarray:
-    """The positioning error in each parameter's unit."""
-    return accuracy / np.maximum(gset.scale(), 1e-300)
+def margins(gset: GraspSet, accuracy: float, grip: GripError = GripError()) -> np.ndarray:
+    """The positioning error in each parameter's unit: the manipulator's
+    ``accuracy`` plus the grasped part's own uncertainty along the parameter
+    (``grip.params``, metres; :func:`lama.grasp.prune.grip_error`)."""
+    return (accuracy + np.asarray(grip.params, dtype=float)) / np.maximum(gset.scale(), 1e-300)
 
 
 def erode(ranges: BoxSet, margin: np.ndarray, angle_axis: int | None = None, wrap: float | None = None) -> BoxSet:
@@ -215,7 +225,11 @@ def _best_point(gset: GraspSet, ranges: BoxSet, cog: np.ndarray, fz: float, reac
 
 def choose(grasps: OperationGrasps, world: World, options: GraspOptions = GraspOptions()) -> GraspChoice:
     """The best legal grasp over the operation by the scoring of the module notes;
-    raises :class:`NoLegalGrasp` with every grasp set's evidence when none is legal."""
+    raises :class:`NoLegalGrasp` with every grasp set's evidence when none is legal.
+
+    The part's own uncertainty is the one each result was pruned with
+    (:attr:`GraspSetResult.grip`), so the robust range and the opening agree
+    with the pruning's."""
     legal = grasps.legal()
     op = grasps.operation
     part = world.placed(op.part).part
@@ -233,7 +247,7 @@ def choose(grasps: OperationGrasps, world: World, options: GraspOptions = GraspO
     raw = []
     for r in legal:
         g = r.gset
-        robust_set = erode(r.legal, margins(g, manipulator.accuracy), g.angle_axis, period(g))
+        robust_set = erode(r.legal, margins(g, manipulator.accuracy, r.grip), g.angle_axis, period(g))
         robust = bool(_solid_boxes(robust_set, g.scale()))
         use = robust_set if robust else r.legal
         params, d, slip, tau = _best_point(g, use, cog, fz, op.reactions, dest)
@@ -255,8 +269,8 @@ def choose(grasps: OperationGrasps, world: World, options: GraspOptions = GraspO
     g = result.gset
     clearance = options.clearance_for(manipulator)
     frame = g.hand_frame(best.params)
-    return GraspChoice(best, result, frame, grasps.initial_pose @ frame, opening_for(g, manipulator, clearance),
-                       tuple(c for c, _ in cands), grasps)
+    opening = opening_for(g, manipulator, clearance, result.grip.squeeze)
+    return GraspChoice(best, result, frame, grasps.initial_pose @ frame, opening, tuple(c for c, _ in cands), grasps)
 
 
 def plan_grasp(world: World, operation: Operation, options: GraspOptions = GraspOptions()) -> GraspChoice:

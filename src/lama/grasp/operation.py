@@ -19,6 +19,12 @@ evidence, so a grasp set already empty at the initial position still says
 what the destination would have done to it (the thesis's IV.8 narrative needs
 both: what the initial position rules out, and what the insertion does).
 
+Uncertainty (IV.2): with ``GraspOptions.uncertainty`` (the default) each
+stage's scene is built for the part in the hand, so every other part the cell
+declares uncertain is pruned against as its interaction volume, and each
+grasp set's opening allows for the part's own uncertainty at the initial
+position (:func:`lama.grasp.prune.grip_error`), the same at every stage.
+
 The transfer path from the initial position to the operation's first pose is
 not a stage: it is computed after the grasp is chosen (IV.1.3 (5), (6);
 ``lama.paths``).
@@ -34,7 +40,19 @@ import numpy as np
 from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.grasp.gsets import GraspSet, aligned, principal_axis, tailor
-from lama.grasp.prune import COLLISION, HOLE_MOUTH, NOT_ACCESSIBLE, GraspOptions, GraspScene, Pruned, Ruling, not_accessible, prune
+from lama.grasp.prune import (
+    COLLISION,
+    HOLE_MOUTH,
+    NOT_ACCESSIBLE,
+    GraspOptions,
+    GraspScene,
+    GripError,
+    Pruned,
+    Ruling,
+    grip_error,
+    not_accessible,
+    prune,
+)
 from lama.spatial.boxes import BoxSet, intersection_all
 from lama.spatial.world import World
 from lama.tolerances import DIRECTION_EPS
@@ -80,10 +98,13 @@ class Operation:
 @dataclass(frozen=True)
 class GraspSetResult:
     """One grasp set over an operation: its pruning at every stage and the
-    intersection.  ``gset.ranges`` is the range legal over the whole operation."""
+    intersection.  ``gset.ranges`` is the range legal over the whole operation.
+    ``grip``: the grasped part's own uncertainty the pruning allowed for (the
+    opening) and the choice erodes by (:func:`lama.grasp.prune.grip_error`)."""
 
     gset: GraspSet
     stages: tuple[Pruned, ...]
+    grip: GripError = GripError()
 
     @property
     def legal(self) -> BoxSet:
@@ -119,11 +140,14 @@ class GraspSetResult:
 
 @dataclass(frozen=True)
 class OperationGrasps:
-    """Every grasp set of the part over an operation (accessible or not)."""
+    """Every grasp set of the part over an operation (accessible or not).
+    ``interaction_volumes``: the solids some stage pruned against as their
+    interaction volumes (IV.2), sorted."""
 
     operation: Operation
     initial_pose: Frame
     results: tuple[GraspSetResult, ...]
+    interaction_volumes: tuple[str, ...] = ()
 
     def result(self, name: str) -> GraspSetResult:
         for r in self.results:
@@ -193,23 +217,27 @@ def legal_grasps(world: World, operation: Operation, options: GraspOptions = Gra
     for g in tried:
         pruned: list[Pruned] = []
         own = None
+        # the hand opens once, at the initial position: its allowance for the
+        # part's own uncertainty holds at every stage
+        grip = grip_error(g, world, placed.pose) if options.uncertainty else GripError()
         for name, at, pose, disp, excluded in steps:
             if z_only and disp is None and not still_accessible(g, pose):
                 pruned.append(not_accessible(g, f"at {name} the grasp set's principal axis is no longer vertical (IV.5)", name))
                 continue
             key = (id(at), excluded)
             if key not in scenes:
-                scenes[key] = GraspScene(at, excluded)
-            p = prune(g, scenes[key], pose, options=options, stage=name, displacement=disp, own_rulings=own)
+                scenes[key] = GraspScene(at, excluded, grasped=operation.part, uncertainty=options.uncertainty)
+            p = prune(g, scenes[key], pose, options=options, stage=name, displacement=disp, own_rulings=own, grip=grip)
             if disp is None and own is None:
                 # the part's own rulings hold at every pose of it (it is rigid)
                 own = tuple(r for r in p.rulings if r.obstacle == g.part and r.reason in (COLLISION, HOLE_MOUTH))
             pruned.append(p)
         legal = intersection_all([p.legal for p in pruned]) if pruned else g.ranges
-        results.append(GraspSetResult(g.with_ranges(legal), tuple(pruned)))
+        results.append(GraspSetResult(g.with_ranges(legal), tuple(pruned), grip))
     for g, reason in refused:
         results.append(GraspSetResult(g.with_ranges(BoxSet.empty(2)), (not_accessible(g, reason),)))
-    return OperationGrasps(operation, placed.pose, tuple(results))
+    uncertain = tuple(sorted({n for scene in scenes.values() for n in scene.uncertain}))
+    return OperationGrasps(operation, placed.pose, tuple(results), uncertain)
 
 
 def still_accessible(gset: GraspSet, pose: Frame) -> bool:

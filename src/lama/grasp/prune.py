@@ -66,15 +66,44 @@ Beyond the thesis:
   hand meets the obstacle anywhere on the way.
 
 Soundness: every grasp left in a range is collision-free at the nominal poses
+-- and, in a scene built for the grasped part, with every other part anywhere
+its declared uncertainty allows (the interaction volumes contain it there) --
 (intersection boxes contain the true intersections; each rule removes at least
 every parameter whose hand meets its box) -- up to CYLINDER_SAGITTA (1 um) on
 the part's own cylinders other than the gripped one, which are taken as their
 fine inscribed polygons.  For an LGSET among solids aligned with its frame
-the rule is also exact: what it removes does collide.
+the rule is also exact: what it removes does collide (with an obstacle
+uncertain in POSITION alone its interaction volume is exact too).
 
 Failures carry their evidence: every :class:`Ruling` names the hand volume,
 the solid and primitive (or the hole, the reach box, the opening) and the
 range of parameters it ruled out.
+
+Uncertainty (IV.2).  "The volumes used for detecting contacts are not simply
+the volume of the parts involved but the interaction volume ... the union of
+the volume of the part at all the positions and orientations it might have.
+Thus, an intersection between two interaction volumes means that a contact
+might occur."  A :class:`GraspScene` built for the part in the hand
+(``grasped``) holds every *other* part whose pose the cell declares uncertain
+as its interaction volume (:func:`interaction_solid`): the part over every
+pose :meth:`lama.spatial.world.World.sampled` can draw -- displaced by up to
++-POSITION along the table's x and y (not z), turned by up to +-ANGLE about
+the vertical and +-TILT about x and y, about its origin (a part attached to
+another follows it: it takes the uncertainty of the part at the root of its
+holders, about that part's origin).  The pieces keep the primitives' names,
+so a ruling still names the obstacle's primitive.  Fixtures are certain.  The
+part being grasped, and what it carries, stay nominal (they move with the
+grip; the thesis takes the grasped object's own uncertainty as negligible).
+
+Beyond the thesis, the grasped part's own uncertainty (:func:`grip_error`):
+the hand is sent to the nominal grasp, so relative to the real part the grasp
+is off by up to the part's displacement.  The fingers therefore open by that
+displacement along the squeeze on each side, over the clearance, so that the
+open fingers miss the part wherever it really is (V.1: "We have to open the
+fingers wide enough to insure that their volume does not intersect the
+interaction volume"), up to MAX-OPENING; the choice erodes the legal range by
+it (:mod:`lama.grasp.choose`).  :attr:`GraspOptions.uncertainty` turns both
+off, for comparison.
 
 The fingers stand open by ``clearance`` beyond each gripped face (default the
 manipulator's accuracy, so a positioning error within it does not put a finger
@@ -101,9 +130,11 @@ from lama.geometry.decompose import decompose
 from lama.geometry.primitives import Cylinder
 from lama.grasp.tolerances import DISC_STRIPS, MOUTH_DEPTH, MOUTH_SECTORS, OWN_CYLINDER_SIDES, PGSET2_RUN_CELLS, POLAR_CELLS, REACH_ANGLE_CELLS
 from lama.spatial.boxes import Box, BoxSet, Interval
+from lama.spatial.interaction import Uncertainty as PoseRanges
+from lama.spatial.interaction import interaction_volume
 from lama.spatial.intersection import AlignedBox, IntersectionIndex, Solid, intersect
 from lama.spatial.swept import rotation_cover, translation_hull_all
-from lama.spatial.world import Manipulator, World
+from lama.spatial.world import Manipulator, Uncertainty, World
 from lama.tolerances import LENGTH_EPS
 
 TWO_PI = 2.0 * math.pi
@@ -132,12 +163,17 @@ class GraspOptions:
     mouths (VII.2).  ``reach``: apply the manipulator's REACH box.
     ``z_rotation_only``: tailor the grasp sets to a hand that turns about the
     vertical only (IV.5); None decides from the manipulator's axes.
+    ``uncertainty``: account for the poses the cell declares uncertain (IV.2):
+    the other parts as their interaction volumes, the grasped part's own
+    uncertainty in the opening and the choice's robust range
+    (:func:`grip_error`); False prunes and chooses at the nominal poses.
     """
 
     clearance: float | None = None
     holes: bool = True
     reach: bool = True
     z_rotation_only: bool | None = None
+    uncertainty: bool = True
 
     def clearance_for(self, manipulator: Manipulator) -> float:
         c = manipulator.accuracy if self.clearance is None else self.clearance
@@ -230,25 +266,196 @@ class Pruned:
         return tuple(sorted({(r.obstacle, r.primitive) for r in self.rulings}))
 
 
+@dataclass(frozen=True)
+class PoseUncertainty:
+    """Where a part may really be (LANGUAGE.md 4, :meth:`World.sampled`): ``uncertainty``
+    (the world's scalar POSITION, ANGLE, TILT) declared on ``source`` -- the part
+    itself, or the part at the root of its holders, which it follows -- about
+    ``centre``, that part's origin in the world."""
+
+    source: str
+    uncertainty: Uncertainty
+    centre: tuple[float, float, float]
+
+    def ranges(self) -> PoseRanges:
+        """The same ranges as :mod:`lama.spatial.interaction` takes them, about a
+        frame with the world's axes at ``centre``: +-POSITION along x and y (none
+        along z), +-TILT about x and y, +-ANGLE about z (``World.sampled``'s
+        ``Rz Ry Rx``)."""
+        u = self.uncertainty
+        return PoseRanges(position=(u.position, u.position, 0.0), angles=(u.tilt, u.tilt, u.angle))
+
+    def frame(self) -> Frame:
+        return Frame.translation_only(self.centre)
+
+
+def pose_uncertainty(world: World, name: str) -> PoseUncertainty | None:
+    """How uncertain the pose of ``name`` is, exactly as :meth:`World.sampled` draws
+    it; None when it is certain: a fixture, a part attached (through its
+    holders) to the hand, the vise or a fixture, or one declared without
+    uncertainty."""
+    if name not in world.parts:
+        return None
+    root = name
+    while world.parts[root].holder is not None:
+        holder = world.parts[root].holder
+        if holder not in world.parts:
+            return None
+        root = holder
+    placed = world.parts[root]
+    u = placed.uncertainty
+    if not (u.position > 0.0 or u.angle > 0.0 or u.tilt > 0.0):
+        return None
+    return PoseUncertainty(root, u, tuple(float(v) for v in placed.pose.translation))
+
+
+def interaction_solid(world: World, name: str) -> Solid:
+    """``name``'s solid over every pose its declared uncertainty allows: its
+    interaction volume (thesis IV.2, III.3.1; :func:`lama.spatial.interaction.interaction_volume`),
+    each piece labelled with its primitive's name.  The nominal solid when its
+    pose is certain.
+
+    Each piece of the nominal solid (its outer polygon for a true cylinder, which
+    contains it) is rotated over the angle ranges about the centre and swept
+    over the positions: conservative, and exact for positions alone.
+    """
+    placed = world.placed(name)
+    nominal = Solid.from_part(placed.part, placed.pose, name=name)
+    pu = pose_uncertainty(world, name)
+    if pu is None:
+        return nominal
+    ranges, frame = pu.ranges(), pu.frame()
+    pieces = [(pc.label, q) for pc in nominal.pieces for q in interaction_volume([pc.outer], ranges, frame)]
+    return Solid.from_polyhedra(name, pieces)
+
+
 class GraspScene:
     """One state of the cell as the pruning sees it: every solid behind one
     :class:`~lama.spatial.intersection.IntersectionIndex`.
 
     ``exclude`` leaves solids out (the part in the hand, during a motion).
-    Immutable once built.
+    ``grasped`` names the part the hand is to hold: when it is given and
+    ``uncertainty`` is on, every other solid whose pose is uncertain
+    (:func:`pose_uncertainty`) is its interaction volume (IV.2,
+    :func:`interaction_solid`); the grasped part and the parts it carries stay
+    nominal -- they move with it, and its own uncertainty is the grasp's
+    (:func:`grip_error`).  Without ``grasped`` every solid is nominal (a scene
+    that does not know what is in the hand cannot know what to keep nominal;
+    the generate-and-test baseline uses such scenes).  ``uncertain`` lists the
+    solids taken as interaction volumes.  Immutable once built.
     """
 
-    __slots__ = ("world", "index", "excluded")
+    __slots__ = ("world", "index", "excluded", "grasped", "uncertain")
 
-    def __init__(self, world: World, exclude: Iterable[str] = ()):
+    def __init__(self, world: World, exclude: Iterable[str] = (), grasped: str | None = None, uncertainty: bool = True):
         skip = set(exclude)
-        solids = [Solid.from_part(p.part, p.pose, name=n) for n, p in world.placed_all().items() if n not in skip]
+        nominal = set() if grasped is None else {grasped, *world.carried_by(grasped)}
+        solids = []
+        uncertain = []
+        for n, p in world.placed_all().items():
+            if n in skip:
+                continue
+            if grasped is not None and uncertainty and n not in nominal and pose_uncertainty(world, n) is not None:
+                solids.append(interaction_solid(world, n))
+                uncertain.append(n)
+            else:
+                solids.append(Solid.from_part(p.part, p.pose, name=n))
         object.__setattr__(self, "world", world)
         object.__setattr__(self, "index", IntersectionIndex(solids))
         object.__setattr__(self, "excluded", tuple(sorted(skip)))
+        object.__setattr__(self, "grasped", grasped)
+        object.__setattr__(self, "uncertain", tuple(sorted(uncertain)))
 
     def __setattr__(self, name, value):
         raise AttributeError("GraspScene is immutable")
+
+
+# --- the grasped part's own uncertainty -----------------------------------------------
+
+
+@dataclass(frozen=True)
+class GripError:
+    """How far the real grasp may lie from the nominal one because the grasped
+    part's own pose is uncertain (beyond thesis IV.2, which takes it as
+    negligible; :func:`grip_error`).
+
+    ``params``: metres, per parameter of the grasp set, along the direction that
+    parameter moves the hand (an angle's as arc, as the manipulator's accuracy
+    is counted); ``squeeze``: metres along the squeeze, on each side.
+    """
+
+    params: tuple[float, float] = (0.0, 0.0)
+    squeeze: float = 0.0
+
+    @property
+    def is_zero(self) -> bool:
+        return self.squeeze == 0.0 and not any(self.params)
+
+
+def _spread(directions: Sequence[np.ndarray]) -> tuple[float, float]:
+    """Over the unit vectors ``t`` spanned by ``directions`` (one world direction,
+    or two orthonormal ones: the circle of them), the largest ``|t_x| + |t_y|``
+    and the largest horizontal length ``|(t_x, t_y)|``."""
+    m = np.array([np.asarray(d, dtype=float)[:2] for d in directions]).T  # rows x, y; t = m c, |c| = 1
+    s = max(float(np.linalg.norm(m[0] + m[1])), float(np.linalg.norm(m[0] - m[1])))
+    return s, float(np.linalg.norm(m, 2))
+
+
+def grip_error(gset: GraspSet, world: World, part_pose: Frame | None = None) -> GripError:
+    """The bound on how far the real grasp lies from the nominal one, the part at
+    ``part_pose`` (default its pose in ``world``) being as uncertain as the cell
+    declares (:func:`pose_uncertainty`); zero when its pose is certain.
+
+    The real part is ``M P``, ``M(x) = R (x - c) + c + d`` with ``c`` the centre,
+    ``|d_x|, |d_y| <= p`` (POSITION; ``d_z = 0``) and ``R = Rz Ry Rx`` turns of at
+    most ANGLE ``a`` about z and TILT ``t`` about x and y.  The hand goes to the
+    nominal grasp ``h``, so relative to the part it stands at
+    ``M^-1(h) - h = (R^T - I)(h - c) - R^T d``.  Along a unit direction ``u``
+    (world, at the nominal pose), with ``S`` the largest ``|u_x| + |u_y|`` and
+    ``H`` the largest horizontal length ``|(u_x, u_y)|`` over the directions the
+    parameter moves the hand (one for a translation, a circle for an angle or
+    a radius):
+
+        |(M^-1(h) - h) . u| <= p S + (r + sqrt(2) p) (a H + 2 t)
+
+    where ``r`` is the largest distance from ``c`` to the gripped primitive's
+    box (the hand's origin stays in it): ``R^T - I`` splits into the turn about
+    the vertical, which moves a point horizontally by at most ``a`` times its
+    distance, and the tilts, which move it by at most ``t`` times it each;
+    ``R^T d`` is ``d`` (projecting to at most ``p S``) plus the same turns of a
+    vector of length at most ``sqrt(2) p``.  Conservative: chords are bounded by
+    arcs and the worst direction is taken over a whole circle.  The turn of the
+    hand relative to the part is not a parameter of the grasp set; it is
+    bounded only through the displacement of the hand's origin.
+    """
+    pu = pose_uncertainty(world, gset.part)
+    if pu is None:
+        return GripError()
+    at = world.placed(gset.part).pose
+    pose = at if part_pose is None else part_pose
+    centre = pose.apply(at.inverse().apply(np.asarray(pu.centre, dtype=float)))
+    g = pose @ gset.frame
+    half = np.asarray(gset.half_extents, dtype=float)
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+    corners = g.apply(np.asarray(gset.centre, dtype=float) + signs * half)
+    r = float(np.max(np.linalg.norm(corners - centre, axis=1)))
+    u = pu.uncertainty
+    p, a, t = float(u.position), float(u.angle), float(u.tilt)
+    arm = r + math.sqrt(2.0) * p
+
+    def bound(*directions: np.ndarray) -> float:
+        s, h = _spread(directions)
+        return p * s + arm * (a * h + 2.0 * t)
+
+    x, y, z = g.axis(0), g.axis(1), g.axis(2)
+    k = gset.kind
+    if k is GraspKind.LGSET:
+        return GripError((bound(x), bound(y)), bound(z))
+    if k is GraspKind.PGSET2:  # (r, theta): both in the plane across the axis; squeeze along it
+        return GripError((bound(x, y), bound(x, y)), bound(z))
+    # PGSET[1], PGSET[3] (theta, z): the angle turns the hand in the plane across
+    # the axis, the height runs along it; the squeeze turns with the angle
+    return GripError((bound(x, y), bound(z)), bound(x, y))
 
 
 # --- the hand's volumes swept over a grasp set's range ---------------------------------
@@ -663,12 +870,16 @@ def _x_span(poly: np.ndarray, y: float) -> tuple[float, float] | None:
     return (min(xs), max(xs)) if xs else None
 
 
-def opening_for(gset: GraspSet, manipulator: Manipulator, clearance: float) -> float | None:
-    """The opening the hand grips with: the width plus the clearance on each side,
-    at most MAX-OPENING; None when the width itself exceeds it."""
+def opening_for(gset: GraspSet, manipulator: Manipulator, clearance: float, slack: float = 0.0) -> float | None:
+    """The opening the hand approaches with: the width plus, on each side, the
+    clearance and ``slack`` -- the grasped part's own displacement along the
+    squeeze (:attr:`GripError.squeeze`), so that the open fingers miss the part
+    wherever it really is (thesis V.1) -- at most MAX-OPENING (where the cap
+    bites, the fingers may touch an uncertain part as they come down); None
+    when the width itself exceeds it."""
     if gset.width > manipulator.max_opening + LENGTH_EPS:
         return None
-    return min(gset.width + 2.0 * clearance, manipulator.max_opening)
+    return min(gset.width + 2.0 * (clearance + slack), manipulator.max_opening)
 
 
 # --- pruning ------------------------------------------------------------------------------
@@ -720,6 +931,7 @@ def prune(
     stage: str = "INITIAL",
     displacement=None,
     own_rulings: Sequence[Ruling] | None = None,
+    grip: GripError | None = None,
 ) -> Pruned:
     """``gset`` pruned in ``scene`` with its part at ``part_pose`` (thesis IV.4).
 
@@ -733,7 +945,17 @@ def prune(
     (its other primitives, its holes).  The part is rigid and the grasp set
     moves with it, so their boxes in the grasp set's frame are the same at
     every pose: they are reused instead of intersected again.
+
+    ``grip``: the grasped part's own uncertainty, which widens the opening
+    (:func:`opening_for`); default :func:`grip_error` of the part at
+    ``part_pose`` in the scene's world when ``options.uncertainty`` is on, else
+    none.  An operation's stages share the one found at the initial position
+    (the hand opens once, to pick the part up).  A scene built for another
+    part in the hand (``scene.grasped``) is refused: it holds this part as an
+    interaction volume.
     """
+    if scene.grasped is not None and scene.grasped != gset.part:
+        raise ValueError(f"expected a scene built for {gset.part} in the hand, got one for {scene.grasped}")
     world = scene.world
     manipulator = world.manipulator if manipulator is None else manipulator
     if part_pose is None:
@@ -743,7 +965,9 @@ def prune(
         return Pruned(gset, stage, before, before, before, ())
     bounds = _everything(before)
     clearance = options.clearance_for(manipulator)
-    opening = opening_for(gset, manipulator, clearance)
+    if grip is None:
+        grip = grip_error(gset, world, part_pose) if options.uncertainty else GripError()
+    opening = opening_for(gset, manipulator, clearance, grip.squeeze)
     if opening is None:
         ruling = Ruling(stage, MAX_OPENING, "HAND", "MAX-OPENING", "", None, before)
         empty = BoxSet.empty(2)
@@ -842,18 +1066,23 @@ __all__ = [
     "FINGER_2",
     "GraspOptions",
     "GraspScene",
+    "GripError",
     "HOLE_MOUTH",
     "HandGeometry",
     "MAX_OPENING",
     "NOT_ACCESSIBLE",
+    "PoseUncertainty",
     "Pruned",
     "REACH",
     "Ruling",
     "WRIST",
+    "grip_error",
+    "interaction_solid",
     "mouth_rule",
     "mouths",
     "not_accessible",
     "opening_for",
+    "pose_uncertainty",
     "prune",
     "prune_all",
     "reach_set",

@@ -3,9 +3,12 @@ its initial position, its legal ranges and why the rest is ruled out, and the
 chosen grasp (thesis IV.3-IV.6).
 
 Pure functions: :func:`grasp_report` returns a JSON-ready dict and the same
-facts as text; it prints nothing.  Lengths are in the cell's unit, areas in
-its square, angles in radians (LANGUAGE.md 2: "printing converts back to the
-file's unit").
+facts as text; it prints nothing.  With the options' ``uncertainty`` on it also
+says how uncertain the part's own pose is, how far that puts each grasp off
+(``grip_error``; the fingers open by its ``squeeze`` more on each side) and
+which other solids were pruned against as their interaction volumes (IV.2).
+Lengths are in the cell's unit, areas in its square, angles in radians
+(LANGUAGE.md 2: "printing converts back to the file's unit").
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import numpy as np
 from lama.geometry.frame import Frame
 from lama.grasp.choose import GraspChoice, NoLegalGrasp, choose
 from lama.grasp.operation import GraspSetResult, Operation, legal_grasps
-from lama.grasp.prune import GraspOptions
+from lama.grasp.prune import GraspOptions, pose_uncertainty
 from lama.spatial.boxes import BoxSet, union_all
 from lama.spatial.world import World
 from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION
@@ -71,6 +74,7 @@ def _set_doc(result: GraspSetResult, k: float, unit: str) -> dict:
         "surface": _boxes(g.surface, scale), "surface_area": g.area(g.surface) * k * k,
         "legal": _boxes(result.legal, scale), "legal_area": g.area(result.legal) * k * k,
         "usable": result.usable,
+        "grip_error": {"parameters": [float(v * k) for v in result.grip.params], "squeeze": result.grip.squeeze * k},
         "stages": [{"stage": s.stage, "legal_area": g.area(s.legal) * k * k,
                     "finger_legal_area": g.area(s.finger_legal) * k * k,
                     "wrist_legal_area": g.area(s.wrist_legal) * k * k} for s in result.stages if result.accessible],
@@ -98,7 +102,15 @@ def _fmt(v: float) -> str:
 
 def _text(doc: dict) -> str:
     u = doc["unit_symbol"]
-    lines = [f"grasps of {doc['part']} at its initial position ({u}; angles rad)"]
+    where = "at its initial position" + (" and at the destination" if doc.get("destination") else "")
+    lines = [f"grasps of {doc['part']} {where} ({u}; angles rad)"]
+    unc = doc["uncertainty"]
+    if unc is not None:
+        held = "" if unc["source"] == doc["part"] else f" (it follows {unc['source']})"
+        lines.append(f"  uncertain{held}: position +-{_fmt(unc['position'])} {u}, angle +-{_fmt(unc['angle'])} rad, "
+                     f"tilt +-{_fmt(unc['tilt'])} rad: the grasp may be off by it, the fingers open wider for it")
+    if doc["interaction_volumes"]:
+        lines.append(f"  taken over their uncertainty (interaction volumes, IV.2): {', '.join(doc['interaction_volumes'])}")
     accessible = [s for s in doc["grasp_sets"] if s["accessible"]]
     refused = [s for s in doc["grasp_sets"] if not s["accessible"]]
     for s in accessible:
@@ -135,14 +147,17 @@ def _text(doc: dict) -> str:
     return "\n".join(lines)
 
 
-def grasp_report(world: World, part_name: str, unit: str, options: GraspOptions = GraspOptions()) -> tuple[dict, str]:
-    """Every grasp set of ``part_name`` at its initial position in ``world``, with
-    its legal ranges and evidence, and the chosen grasp, as (JSON-ready dict,
-    text).  ``unit`` is the cell's length unit (INCH, MM, M)."""
+def grasp_report(world: World, part_name: str, unit: str, options: GraspOptions = GraspOptions(),
+                 destination: Frame | None = None) -> tuple[dict, str]:
+    """Every grasp set of ``part_name`` at its initial position in ``world`` --
+    and, given a ``destination`` (the part's pose there), at the destination
+    too, the two intersected (IV.1.3 (1)-(3)) -- with its legal ranges and
+    evidence, and the chosen grasp, as (JSON-ready dict, text).  ``unit`` is the
+    cell's length unit (INCH, MM, M)."""
     if unit not in LENGTH_UNITS:
         raise ValueError(f"expected a length unit ({', '.join(LENGTH_UNITS)}), got {unit}")
     k = 1.0 / LENGTH_UNITS[unit]
-    op = Operation(part_name)
+    op = Operation(part_name, () if destination is None else (destination,), name=f"MOVE {part_name}")
     grasps = legal_grasps(world, op, options)
     failure = None
     choice = None
@@ -150,10 +165,18 @@ def grasp_report(world: World, part_name: str, unit: str, options: GraspOptions 
         choice = choose(grasps, world, options)
     except NoLegalGrasp as e:
         failure = str(e)
+    pu = pose_uncertainty(world, part_name) if options.uncertainty else None
+    uncertainty = None if pu is None else {
+        "source": pu.source, "position": pu.uncertainty.position * k, "angle": float(pu.uncertainty.angle),
+        "tilt": float(pu.uncertainty.tilt),
+    }
     doc = {
         "part": part_name, "unit": unit, "unit_symbol": UNIT_ABBREVIATION.get(unit, unit), "angle_unit": _ANGLE_UNIT,
         "pose": _pose(grasps.initial_pose, k),
+        "destination": None if destination is None else _pose(destination, k),
         "clearance": options.clearance_for(world.manipulator) * k,
+        "uncertainty": uncertainty,
+        "interaction_volumes": list(grasps.interaction_volumes),
         "grasp_sets": [_set_doc(r, k, unit) for r in grasps.results],
         "chosen": None if choice is None else _choice_doc(choice, k),
         "ranking": [] if choice is None else [
