@@ -8,6 +8,7 @@ no code with ``lama.paths``), at 0.01 in steps.
 
 import json
 
+import numpy as np
 import pytest
 
 from _paths_helpers import INCH, RawChecker, as_tuples, world_of
@@ -82,3 +83,54 @@ def test_a_destination_inside_a_wall_is_refused_before_any_grasp(hemmed):
         plan_pick_and_place(hemmed, Operation("BLOCK", (into,)))
     assert e.value.stage == "DESTINATION" and e.value.blocking == ("LEFT-WALL",)
     assert all(i.depth > 0 for i in e.value.intersections)
+
+
+# --- the cell's declared uncertainty (IV.2) -----------------------------------------------
+
+OPEN = """(UNITS INCH)
+(OBJECT (TYPE RECT) (X 0.8) (Y 0.8) (Z 0.8) (NAME BLOCK-BODY))
+(PART BLOCK BLOCK-BODY)
+(OBJECT (TYPE RECT) (X 0.3) (Y 0.3) (Z 1.0) (NAME CRATE-BODY))
+(PART CRATE CRATE-BODY)
+(MANIPULATOR LITTLE-ROBOT (REACH (-12 -12 0) (12 12 12)))
+(TABLE (X 24) (Y 24))
+(PLACE BLOCK (AT 0 0 0.4))
+"""
+
+
+def _crate(y: float, position: float) -> str:
+    u = f" (UNCERTAINTY (POSITION {position}))" if position else ""
+    return OPEN + f"(PLACE CRATE (AT 1.5 {y} 0.5){u})\n"
+
+
+def test_the_transfer_keeps_clear_of_an_uncertain_neighbour():
+    """The crate stands 0.045 in beside the straight way: nominally the block goes
+    straight, but the crate may be 0.25 in nearer, so it rises over it."""
+    along = Operation("BLOCK", (Frame.translation_only((3.0 * INCH, 0.0, 0.4 * INCH)),))
+    certain = plan_pick_and_place(world_of(_crate(0.85, 0.0)), along)
+    assert certain.transfer.method == "straight"
+    world = world_of(_crate(0.85, 0.25))
+    pick = plan_pick_and_place(world, along)
+    leg = pick.transfer_leg
+    assert leg.avoids_uncertainty and leg.possible_contacts == ()
+    assert pick.transfer.method == "rise-above" and "CRATE" in pick.transfer.straight.blocking
+    # Wherever the crate really is, the path misses it (raw coal, sampled crates).
+    held = world.attach("BLOCK", HAND)
+    for seed in range(8):
+        drawn = held.sampled(np.random.default_rng(seed))
+        raw = RawChecker(drawn, pick.transfer.path.start.as_tuple(), ("BLOCK",), pick.transfer.path.opening)
+        assert raw.overlaps_along(as_tuples(pick.transfer.path), step=0.02 * INCH) == []
+
+
+def test_a_goal_within_an_uncertain_neighbour_reports_the_possible_contact():
+    """Put down 0.2 in from a crate that may be 0.25 in nearer: the contact cannot
+    always be avoided; the path is planned on the nominal cell and says so."""
+    world = world_of(_crate(0.75, 0.25))
+    pick = plan_pick_and_place(world, Operation("BLOCK", (Frame.translation_only((1.5 * INCH, 0.0, 0.4 * INCH)),)))
+    leg = pick.transfer_leg
+    assert not leg.avoids_uncertainty
+    assert {(c.mover, c.solid) for c in leg.possible_contacts} >= {("BLOCK", "CRATE")}
+    assert pick.transfer.check.clear  # nominally clear
+    d = leg.to_dict("INCH")
+    assert d["avoids_uncertainty"] is False and d["possible_contacts"]
+    json.dumps(d)

@@ -130,11 +130,10 @@ from lama.geometry.decompose import decompose
 from lama.geometry.primitives import Cylinder
 from lama.grasp.tolerances import DISC_STRIPS, MOUTH_DEPTH, MOUTH_SECTORS, OWN_CYLINDER_SIDES, PGSET2_RUN_CELLS, POLAR_CELLS, REACH_ANGLE_CELLS
 from lama.spatial.boxes import Box, BoxSet, Interval
-from lama.spatial.interaction import Uncertainty as PoseRanges
-from lama.spatial.interaction import interaction_volume
 from lama.spatial.intersection import AlignedBox, IntersectionIndex, Solid, intersect
 from lama.spatial.swept import rotation_cover, translation_hull_all
-from lama.spatial.world import Manipulator, Uncertainty, World
+from lama.spatial.uncertain import PoseUncertainty, interaction_solid, pose_uncertainty
+from lama.spatial.world import Manipulator, World
 from lama.tolerances import LENGTH_EPS
 
 TWO_PI = 2.0 * math.pi
@@ -264,69 +263,6 @@ class Pruned:
     def primitives(self) -> tuple[tuple[str, str], ...]:
         """(solid, primitive) pairs named by the rulings, sorted."""
         return tuple(sorted({(r.obstacle, r.primitive) for r in self.rulings}))
-
-
-@dataclass(frozen=True)
-class PoseUncertainty:
-    """Where a part may really be (LANGUAGE.md 4, :meth:`World.sampled`): ``uncertainty``
-    (the world's scalar POSITION, ANGLE, TILT) declared on ``source`` -- the part
-    itself, or the part at the root of its holders, which it follows -- about
-    ``centre``, that part's origin in the world."""
-
-    source: str
-    uncertainty: Uncertainty
-    centre: tuple[float, float, float]
-
-    def ranges(self) -> PoseRanges:
-        """The same ranges as :mod:`lama.spatial.interaction` takes them, about a
-        frame with the world's axes at ``centre``: +-POSITION along x and y (none
-        along z), +-TILT about x and y, +-ANGLE about z (``World.sampled``'s
-        ``Rz Ry Rx``)."""
-        u = self.uncertainty
-        return PoseRanges(position=(u.position, u.position, 0.0), angles=(u.tilt, u.tilt, u.angle))
-
-    def frame(self) -> Frame:
-        return Frame.translation_only(self.centre)
-
-
-def pose_uncertainty(world: World, name: str) -> PoseUncertainty | None:
-    """How uncertain the pose of ``name`` is, exactly as :meth:`World.sampled` draws
-    it; None when it is certain: a fixture, a part attached (through its
-    holders) to the hand, the vise or a fixture, or one declared without
-    uncertainty."""
-    if name not in world.parts:
-        return None
-    root = name
-    while world.parts[root].holder is not None:
-        holder = world.parts[root].holder
-        if holder not in world.parts:
-            return None
-        root = holder
-    placed = world.parts[root]
-    u = placed.uncertainty
-    if not (u.position > 0.0 or u.angle > 0.0 or u.tilt > 0.0):
-        return None
-    return PoseUncertainty(root, u, tuple(float(v) for v in placed.pose.translation))
-
-
-def interaction_solid(world: World, name: str) -> Solid:
-    """``name``'s solid over every pose its declared uncertainty allows: its
-    interaction volume (thesis IV.2, III.3.1; :func:`lama.spatial.interaction.interaction_volume`),
-    each piece labelled with its primitive's name.  The nominal solid when its
-    pose is certain.
-
-    Each piece of the nominal solid (its outer polygon for a true cylinder, which
-    contains it) is rotated over the angle ranges about the centre and swept
-    over the positions: conservative, and exact for positions alone.
-    """
-    placed = world.placed(name)
-    nominal = Solid.from_part(placed.part, placed.pose, name=name)
-    pu = pose_uncertainty(world, name)
-    if pu is None:
-        return nominal
-    ranges, frame = pu.ranges(), pu.frame()
-    pieces = [(pc.label, q) for pc in nominal.pieces for q in interaction_volume([pc.outer], ranges, frame)]
-    return Solid.from_polyhedra(name, pieces)
 
 
 class GraspScene:

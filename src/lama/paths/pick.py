@@ -44,8 +44,10 @@ from lama.paths.grip import Grip
 from lama.paths.path import HandPose, Reach
 from lama.paths.planner import PathOptions, PathPlanner, PlannedPath
 from lama.paths.scene import HAND, PathScene
+from lama.paths.segment import Collision, check_path
 from lama.paths.tolerances import DEFAULT_START_HEIGHT
 from lama.spatial.intersection import Intersection, IntersectionIndex, Solid
+from lama.spatial.uncertain import pose_uncertainty
 from lama.spatial.world import World
 
 
@@ -127,16 +129,28 @@ def check_poses(world: World, operation: Operation) -> None:
 class PickAndPlace:
     """A planned pick and place (IV.1.3): the grasp chosen, the grip it gives,
     the approach (the empty hand to the grasp) and the transfer (the part in the
-    hand to the operation's first pose); ``rejected``: the better grasp sets
-    given up on the way, with why."""
+    hand to the operation's first pose), each a :class:`LegPlan`; ``rejected``:
+    the better grasp sets given up on the way, with why."""
 
     operation: Operation
     choice: GraspChoice
     grip: Grip
-    approach: PlannedPath
-    transfer: PlannedPath
-    transfer_scene: PathScene
+    approach_leg: "LegPlan"
+    transfer_leg: "LegPlan"
     rejected: tuple[Rejected, ...] = ()
+
+    @property
+    def approach(self) -> PlannedPath:
+        return self.approach_leg.planned
+
+    @property
+    def transfer(self) -> PlannedPath:
+        return self.transfer_leg.planned
+
+    @property
+    def transfer_scene(self) -> PathScene:
+        """The nominal scene of the transfer (the rod in the hand against the cell)."""
+        return self.transfer_leg.scene
 
     @property
     def grasp_pose(self) -> HandPose:
@@ -162,14 +176,60 @@ def _without(grasps: OperationGrasps, name: str) -> OperationGrasps:
     return replace(grasps, results=tuple(r for r in grasps.results if r.gset.name != name))
 
 
-def plan_approach(world: World, choice: GraspChoice, start: HandPose, options: PathOptions | None = None) -> PlannedPath:
+@dataclass(frozen=True)
+class LegPlan:
+    """One leg of a pick and place: the path planned, the scene it was planned in
+    (the nominal one), and what the cell's declared uncertainty does to it.
+
+    The leg is planned first against the interaction volumes of every uncertain
+    obstacle (IV.2); ``avoids_uncertainty`` says whether that succeeded.  When it
+    did not -- the goal itself lies within an interaction volume, as next to an
+    uncertain part it often does -- the leg is planned against the nominal cell
+    and ``possible_contacts`` lists where its path meets interaction volumes:
+    contacts that "cannot always be avoided" (IV.8), for the Feedback Planner.
+    """
+
+    planned: PlannedPath
+    scene: PathScene
+    avoids_uncertainty: bool
+    possible_contacts: tuple[Collision, ...] = ()
+
+    def to_dict(self, unit: str = "M") -> dict:
+        d = self.planned.to_dict(unit)
+        d["avoids_uncertainty"] = self.avoids_uncertainty
+        d["possible_contacts"] = [c.to_dict(unit) for c in self.possible_contacts]
+        return d
+
+
+def _uncertain_obstacles(world: World) -> bool:
+    carried = set(world.carried_by(HAND))
+    return any(pose_uncertainty(world, n) is not None for n in world.placed_all() if n not in carried)
+
+
+def plan_leg(world: World, start: HandPose, goal: HandPose, opening: float | None,
+             options: PathOptions | None = None) -> LegPlan:
+    """A path from ``start`` to ``goal`` for the hand open by ``opening`` and what
+    ``world`` attaches to it, avoiding the interaction volumes where it can (see
+    :class:`LegPlan`); raises the nominal planner's error when there is none."""
+    nominal = PathScene.of(world, start, opening)
+    if not _uncertain_obstacles(world):
+        return LegPlan(PathPlanner(nominal, options).plan(start, goal), nominal, True)
+    uncertain = PathScene.of(world, start, opening, interaction=True)
+    try:
+        return LegPlan(PathPlanner(uncertain, options).plan(start, goal), nominal, True)
+    except PathPlanningError:
+        planned = PathPlanner(nominal, options).plan(start, goal)
+    possible = check_path(uncertain, planned.path).collisions
+    return LegPlan(planned, nominal, False, possible)
+
+
+def plan_approach(world: World, choice: GraspChoice, start: HandPose, options: PathOptions | None = None) -> LegPlan:
     """IV.1.3 (5): the empty hand, open by the grasp's opening, from ``start`` to
     the chosen grasp with the part where it is (an obstacle)."""
-    grasp = HandPose.of(choice.initial_hand_frame)
-    return PathPlanner(PathScene.of(world, start, choice.opening), options).plan(start, grasp)
+    return plan_leg(world, start, HandPose.of(choice.initial_hand_frame), choice.opening, options)
 
 
-def plan_transfer(world: World, choice: GraspChoice, options: PathOptions | None = None) -> tuple[PlannedPath, PathScene]:
+def plan_transfer(world: World, choice: GraspChoice, options: PathOptions | None = None) -> LegPlan:
     """IV.1.3 (6): the part in the hand, the fingers closed on it, from its initial
     pose to the operation's first pose (the grasp itself when there is none)."""
     op = choice.grasps.operation
@@ -180,8 +240,7 @@ def plan_transfer(world: World, choice: GraspChoice, options: PathOptions | None
     except ValueError as e:
         raise OutOfReach(f"the goal needs the hand to tilt: {e}", None, ("rotation about a horizontal axis",)) from None
     held = world if world.parts[op.part].holder == HAND else world.attach(op.part, HAND)
-    scene = PathScene.of(held, grasp, grip.opening)
-    return PathPlanner(scene, options).plan(grasp, goal), scene
+    return plan_leg(held, grasp, goal, grip.opening, options)
 
 
 def plan_pick_and_place(world: World, operation: Operation, *, start: HandPose | None = None,
@@ -209,12 +268,12 @@ def plan_pick_and_place(world: World, operation: Operation, *, start: HandPose |
         try:
             approach = plan_approach(world, choice, start, path_options)
             leg = "TRANSFER"
-            transfer, scene = plan_transfer(world, choice, path_options)
+            transfer = plan_transfer(world, choice, path_options)
         except PathPlanningError as e:
             rejected.append(Rejected(choice.chosen.name, leg, e))
             grasps = _without(grasps, choice.chosen.name)
             continue
-        return PickAndPlace(operation, choice, grip_of(choice), approach, transfer, scene, tuple(rejected))
+        return PickAndPlace(operation, choice, grip_of(choice), approach, transfer, tuple(rejected))
 
 
 def part_pose_after(grip: Grip, hand: HandPose) -> Frame:
@@ -222,5 +281,5 @@ def part_pose_after(grip: Grip, hand: HandPose) -> Frame:
     return hand.frame() @ grip.hand_in_part.inverse()
 
 
-__all__ = ["NoPickAndPlace", "PartPoseInCollision", "PickAndPlace", "Rejected", "check_poses", "grip_of", "hand_start", "part_pose_after", "plan_approach",
+__all__ = ["LegPlan", "NoPickAndPlace", "PartPoseInCollision", "PickAndPlace", "Rejected", "check_poses", "plan_leg", "grip_of", "hand_start", "part_pose_after", "plan_approach",
            "plan_pick_and_place", "plan_transfer"]

@@ -26,7 +26,7 @@ from lama.paths.approach import ApproachContacts, approach_contacts
 from lama.paths.errors import OutOfReach, PathPlanningError
 from lama.grasp import GraspOptions, Operation
 from lama.paths.grip import Grip
-from lama.paths.pick import PickAndPlace, plan_pick_and_place
+from lama.paths.pick import LegPlan, PickAndPlace, plan_pick_and_place
 from lama.paths.path import HandPose
 from lama.paths.planner import PathOptions, PathPlanner, PlannedPath
 from lama.paths.scene import HAND, PathScene
@@ -96,6 +96,14 @@ def _path_lines(planned: PlannedPath, k: float, u: str) -> list[str]:
     return lines
 
 
+def _uncertainty_lines(leg: LegPlan) -> list[str]:
+    """What the cell's declared uncertainty does to a leg (IV.2)."""
+    if leg.avoids_uncertainty:
+        return []
+    met = ", ".join(dict.fromkeys(f"{c.mover} {c.mover_label} / {c.solid} {c.label}" for c in leg.possible_contacts))
+    return [f"the uncertain parts' interaction volumes cannot all be avoided; it may touch: {met or '-'}"]
+
+
 def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INCH", *,
                 grip: Grip | None = None, options: PathOptions | None = None,
                 grasp_options: GraspOptions = GraspOptions()) -> tuple[dict, str]:
@@ -113,20 +121,22 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
     doc: dict = {"part": part_name, "unit": unit, "angle_unit": "RADIAN"}
     lines = [f"path of {part_name} (lengths in {u}, R in radians)"]
     placed = world.parts[part_name]
+    leg = None
     try:
         if grip is None:
             op = Operation(part_name, (goal_pose,), name=f"MOVE {part_name}")
             pick = plan_pick_and_place(world, op, grasp_options=grasp_options, path_options=options)
-            g, planned, scene = pick.grip, pick.transfer, pick.transfer_scene
+            g, planned, scene, leg = pick.grip, pick.transfer, pick.transfer_scene, pick.transfer_leg
             start, goal = planned.path.start, planned.path.goal
             doc["grasp"] = _grasp_doc(pick, k)
-            doc["approach"] = pick.approach.to_dict(unit)
+            doc["approach"] = pick.approach_leg.to_dict(unit)
             lines.append(f"grasp: {pick.choice.chosen.name} ({pick.choice.chosen.label}), "
                          f"hand at {_pose_text(start, k)}, open {pick.choice.opening * k:.4g} {u} on the way down")
             for r in pick.rejected:
                 lines.append(f"  given up: {r.grasp_set} ({r.leg.lower()}: {r.error.message})")
             lines.append("approach (the hand, empty):")
             lines.extend("  " + line for line in _path_lines(pick.approach, k, u))
+            lines.extend("  " + line for line in _uncertainty_lines(pick.approach_leg))
         else:
             g = grip
             start = g.hand_pose(placed.pose)
@@ -149,10 +159,12 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
         return doc, "\n".join(lines)
     contacts = approach_contacts(scene, planned.path)
     doc["ok"] = True
-    doc["path"] = planned.to_dict(unit)
+    doc["path"] = planned.to_dict(unit) if leg is None else leg.to_dict(unit)
     doc["unavoidable_contacts"] = contacts.to_dict(unit)
     lines.append(_straight_text(planned.straight, u))
     lines.extend(_path_lines(planned, k, u))
+    if leg is not None:
+        lines.extend(_uncertainty_lines(leg))
     lines.extend(_contacts_text(contacts, k, u))
     return doc, "\n".join(lines)
 

@@ -35,6 +35,7 @@ from lama.geometry.frame import Frame
 from lama.paths.kernel import prism_template
 from lama.paths.path import HandPose, Reach
 from lama.spatial.intersection import IntersectionIndex, Piece, Solid
+from lama.spatial.uncertain import interaction_solid, pose_uncertainty
 from lama.spatial.world import World
 
 #: The name of the hand among the movers (the holder name the world uses).
@@ -126,12 +127,16 @@ class PathScene:
 
     # --- constructor ------------------------------------------------------------
     @classmethod
-    def of(cls, world: World, hand_pose: HandPose | Frame, opening: float | None = None) -> "PathScene":
+    def of(cls, world: World, hand_pose: HandPose | Frame, opening: float | None = None,
+           interaction: bool = False) -> "PathScene":
         """The scene of ``world`` with the hand at ``hand_pose`` and open by ``opening``
         (metres between the fingers; ``None``: fully open).
 
         The load is every part attached to the HAND; its pose in the hand's frame
-        is its world pose seen from ``hand_pose``.
+        is its world pose seen from ``hand_pose``.  With ``interaction`` every
+        obstacle whose pose the cell declares uncertain is its interaction
+        volume (thesis IV.2: "an intersection between two interaction volumes
+        means that a contact might occur"; :func:`lama.spatial.uncertain.interaction_solid`).
         """
         pose = hand_pose if isinstance(hand_pose, HandPose) else HandPose.of(hand_pose)
         hand_frame = pose.frame()
@@ -142,7 +147,9 @@ class PathScene:
             placed = world.parts[name]
             movers.append(Solid.from_part(placed.part, inverse @ placed.pose, name=name))
         obstacles = tuple(
-            Solid.from_part(p.part, p.pose, name=n) for n, p in world.placed_all().items() if n not in carried
+            interaction_solid(world, n) if interaction and pose_uncertainty(world, n) is not None
+            else Solid.from_part(p.part, p.pose, name=n)
+            for n, p in world.placed_all().items() if n not in carried
         )
         return cls(world, pose, opening, tuple(movers), obstacles, Reach.of(world))
 
