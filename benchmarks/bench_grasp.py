@@ -70,15 +70,16 @@ HEMMED = """(UNITS INCH)
 def scenes():
     m = load(EXAMPLES / "piston" / "rod-onto-pin.lama")
     rod_world = build_world(m.cell, dict(m.parts))[0]
+    # the rod on the pin (tests/grasp/_helpers.py ROD_INSERTION): the initial
+    # position and the destination, the pin then pushed through the small end
     dest = Frame.translation_only((1.045 * IN, 0.0, (1.5 + 0.444) * IN))
-    start = Frame.translation_only(((1.045 + 0.05) * IN, 0.0, (1.5 + 0.444) * IN))
-    rod_op = Operation("ROD", (start, dest), (Reaction((0.0, 0.0, -0.444 * IN), (2.0, 0.0, 0.0)),))
+    rod_op = Operation("ROD", (dest,), (Reaction((0.0, 0.0, -0.444 * IN), (2.0, 0.0, 0.0)),))
     m = load(EXAMPLES / "clutter" / "cell.lama")
     clutter = build_world(m.cell, dict(m.parts))[0]
     m = loads(HEMMED)
     hemmed = build_world(m.cell, dict(m.parts))[0]
     return [
-        ("rod onto pin (IV.8, 4 stages)", rod_world, rod_op),
+        ("rod onto pin (IV.8, 2 stages)", rod_world, rod_op),
         (f"clutter ({len(clutter.fixtures) - 1} obstacles)", clutter, Operation("BRACKET")),
         ("hemmed-in block", hemmed, Operation("BLOCK")),
     ]
