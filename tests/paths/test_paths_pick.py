@@ -134,3 +134,27 @@ def test_a_goal_within_an_uncertain_neighbour_reports_the_possible_contact():
     d = leg.to_dict("INCH")
     assert d["avoids_uncertainty"] is False and d["possible_contacts"]
     json.dumps(d)
+
+
+def test_a_part_already_in_the_hand_is_carried_as_the_cell_holds_it():
+    """The Inoue cell starts with the pin in the hand (HELD-BY HAND, MANIPULATOR
+    START): no grasp is chosen; the path keeps the grip the cell gives."""
+    from lama.paths import path_report
+    from lama.paths.pick import held_grip
+    from tests.grasp._helpers import example_world
+
+    world = example_world("inoue/cell.lama")
+    grip = held_grip(world, "PIN")
+    assert grip.opening == pytest.approx(0.161 * INCH)
+    assert grip.hand_pose(world.parts["PIN"].pose).same(hand_start(world))
+    with pytest.raises(Exception, match="already in the hand"):
+        plan_pick_and_place(world, Operation("PIN", (world.parts["PIN"].pose,)))
+    goal = Frame.from_offset_angles((-2.0 * INCH, 2.0 * INCH, 0.3 * INCH), (0.0, 1.5707963267948966, 0.0))
+    doc, text = path_report(world, "PIN", goal, "INCH")
+    assert doc["ok"] and doc["grip"]["held"] is True and "grasp" not in doc
+    assert doc["path"]["waypoints"][0] == pytest.approx({"x": -0.85, "y": 0.0, "z": 1.4, "r": 1.5707963267948966})
+    assert "in the hand (HELD-BY HAND)" in text
+    # lowered onto the table with this grip, the fingertips would go below it
+    doc, _ = path_report(world, "PIN", Frame.from_offset_angles((-2.0 * INCH, 2.0 * INCH, 0.0805 * INCH),
+                                                                 (0.0, 1.5707963267948966, 0.0)), "INCH")
+    assert doc["ok"] is False and doc["error"]["kind"] == "OutOfReach"

@@ -251,6 +251,9 @@ def plan_pick_and_place(world: World, operation: Operation, *, start: HandPose |
     if operation.part not in world.parts:
         raise LamaModelError(f"expected a movable part of the cell, found {operation.part}; "
                              f"parts: {', '.join(world.parts) or 'none'}")
+    if world.parts[operation.part].holder == HAND:
+        raise LamaModelError(f"expected {operation.part} to be picked up, found it already in the hand; "
+                             f"carry it with the grip it is held by (lama.paths.pick.held_grip)")
     start = hand_start(world) if start is None else start
     check_poses(world, operation)
     grasps = legal_grasps(world, operation, grasp_options)
@@ -276,10 +279,23 @@ def plan_pick_and_place(world: World, operation: Operation, *, start: HandPose |
         return PickAndPlace(operation, choice, grip_of(choice), approach, transfer, tuple(rejected))
 
 
+def held_grip(world: World, part: str) -> Grip:
+    """The grip a part the cell puts in the hand, (HELD-BY HAND), is held by: the
+    hand where MANIPULATOR START puts it (:func:`hand_start`), open by START's G
+    (default: fully open, as the backends start)."""
+    placed = world.parts.get(part)
+    if placed is None or placed.holder != HAND:
+        raise LamaModelError(f"expected a part held by the hand, found {part}")
+    hand = hand_start(world)
+    opening = float(dict(world.manipulator.start).get("G", world.manipulator.max_opening))
+    return Grip(part, placed.pose.inverse() @ hand.frame(), opening)
+
+
 def part_pose_after(grip: Grip, hand: HandPose) -> Frame:
     """The part's pose with the hand at ``hand`` (the inverse of :meth:`Grip.hand_pose`)."""
     return hand.frame() @ grip.hand_in_part.inverse()
 
 
-__all__ = ["LegPlan", "NoPickAndPlace", "PartPoseInCollision", "PickAndPlace", "Rejected", "check_poses", "plan_leg", "grip_of", "hand_start", "part_pose_after", "plan_approach",
-           "plan_pick_and_place", "plan_transfer"]
+__all__ = ["LegPlan", "NoPickAndPlace", "PartPoseInCollision", "PickAndPlace", "Rejected", "check_poses", "grip_of",
+           "hand_start", "held_grip", "part_pose_after", "plan_approach", "plan_leg", "plan_pick_and_place",
+           "plan_transfer"]

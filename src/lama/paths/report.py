@@ -26,7 +26,7 @@ from lama.paths.approach import ApproachContacts, approach_contacts
 from lama.paths.errors import OutOfReach, PathPlanningError
 from lama.grasp import GraspOptions, Operation
 from lama.paths.grip import Grip
-from lama.paths.pick import LegPlan, PickAndPlace, plan_pick_and_place
+from lama.paths.pick import LegPlan, PickAndPlace, held_grip, plan_pick_and_place
 from lama.paths.path import HandPose
 from lama.paths.planner import PathOptions, PathPlanner, PlannedPath
 from lama.paths.scene import HAND, PathScene
@@ -122,6 +122,9 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
     lines = [f"path of {part_name} (lengths in {u}, R in radians)"]
     placed = world.parts[part_name]
     leg = None
+    in_hand = grip is None and placed.holder == HAND
+    if in_hand:  # already in the hand: carried as the cell holds it, no grasp to choose
+        grip = held_grip(world, part_name)
     try:
         if grip is None:
             op = Operation(part_name, (goal_pose,), name=f"MOVE {part_name}")
@@ -148,7 +151,9 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
             scene = PathScene.of(held, start, g.opening)
             planned = PathPlanner(scene, options).plan(start, goal)
         doc["grip"] = {"opening": g.opening * k, "hand_start": _pose_dict(start, k), "hand_goal": _pose_dict(goal, k),
-                       "given": grip is not None}
+                       "given": grip is not None and not in_hand, "held": in_hand}
+        if in_hand:
+            lines.append(f"{part_name} is in the hand (HELD-BY HAND): carried as the cell's START holds it")
         lines.append(f"carry: closed on {g.opening * k:.4g} {u}; hand from {_pose_text(start, k)} to {_pose_text(goal, k)}")
     except PathPlanningError as e:
         doc["ok"] = False
