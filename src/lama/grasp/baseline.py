@@ -46,7 +46,7 @@ from lama.grasp.operation import Operation, stages, still_accessible
 from lama.grasp.prune import GraspOptions, GraspScene, box_solid, grip_error, opening_for
 from lama.grasp.tolerances import AREA_TIE_RATIO, DISTANCE_TIE_STEP, MOUTH_DEPTH
 from lama.spatial.intersection import Solid, distance, intersect
-from lama.spatial.swept import translation_hull_all
+from lama.spatial.swept import Motion, sweep_all
 from lama.spatial.world import Manipulator, World
 from lama.tolerances import OVERLAP_EPS
 
@@ -163,8 +163,8 @@ class HandTester:
             scene = self._scene(at, excluded)
             if disp is None:
                 volume = self.hand.at(frame)
-            else:
-                pieces = translation_hull_all(tuple(p.transformed(frame) for p in self.hand_pieces), disp)
+            else:  # the hand rides with the part from its pose to ``disp``, the motion's end
+                pieces = sweep_all(tuple(p.transformed(local) for p in self.hand_pieces), pose, disp, Motion.LINEAR)
                 volume = Solid.from_polyhedra("HAND", [("HAND", p) for p in pieces])
             self.queries += 1
             for other in scene.index.candidates(volume):

@@ -73,8 +73,10 @@ class Operation:
     """What happens to the part once it is in the hand.
 
     ``poses``: the part's poses after the initial one, in order, each reached
-    from the one before by a straight translation (a pose that turns the part
-    is an error: motions here are translations); the last is the destination.
+    from the one before by a straight motion: the part's origin runs straight
+    while the part turns uniformly about the vertical through it (a pose that
+    tilts the part is an error: the hand turns about z only); the last is the
+    destination.
     None at all: the grasp at the initial position only.  ``reactions``: the
     expected reaction forces (V.2.3).  ``name`` labels reports.
     """
@@ -169,8 +171,17 @@ class OperationGrasps:
         return sum(r.tests for r in self.results)
 
 
+def turns_about_vertical_only(start: Frame, end: Frame) -> bool:
+    """Whether the part's orientation at ``end`` is that at ``start`` turned about
+    the vertical (the only turn the Little Robot's R makes, IV.5)."""
+    rel = end.rotation @ start.rotation.T
+    return bool(np.abs(rel[:, 2] - (0.0, 0.0, 1.0)).max() <= DIRECTION_EPS)
+
+
 def stages(world: World, op: Operation):
-    """(name, world at the stage, part pose, displacement or None, excluded solids)."""
+    """(name, world at the stage, part pose, the motion's end pose or None,
+    excluded solids): a static stage has no end; a MOTION stage starts at the
+    pose and ends at the next one."""
     part = op.part
     placed = world.placed(part)
     moving = (part,) + tuple(world.carried_by(part))
@@ -183,11 +194,11 @@ def stages(world: World, op: Operation):
         out.append((names[k], at, pose, None, ()))
         k += 1
         if previous is not None:
-            if np.abs(previous.rotation - pose.rotation).max() > DIRECTION_EPS:
-                raise LamaModelError(f"expected the motions of {op.name or 'the operation'} to be translations; "
-                                     f"pose {i + 1} turns {part}")
+            if not turns_about_vertical_only(previous, pose):
+                raise LamaModelError(f"expected the motions of {op.name or 'the operation'} to turn {part} about "
+                                     f"the vertical at most (the hand turns about z only); pose {i + 1} tilts it")
             before = world.moved(part, previous)
-            out.append((names[k], before, previous, pose.translation - previous.translation, moving))
+            out.append((names[k], before, previous, pose, moving))
             k += 1
         previous = pose
     return out
@@ -227,7 +238,7 @@ def legal_grasps(world: World, operation: Operation, options: GraspOptions = Gra
             key = (id(at), excluded)
             if key not in scenes:
                 scenes[key] = GraspScene(at, excluded, grasped=operation.part, uncertainty=options.uncertainty)
-            p = prune(g, scenes[key], pose, options=options, stage=name, displacement=disp, own_rulings=own, grip=grip)
+            p = prune(g, scenes[key], pose, options=options, stage=name, motion_end=disp, own_rulings=own, grip=grip)
             if disp is None and own is None:
                 # the part's own rulings hold at every pose of it (it is rigid)
                 own = tuple(r for r in p.rulings if r.obstacle == g.part and r.reason in (COLLISION, HOLE_MOUTH))

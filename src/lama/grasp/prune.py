@@ -122,6 +122,7 @@ from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from lama.geometry.convex import ConvexPolyhedron, prism
 from lama.geometry.frame import Frame
@@ -131,10 +132,10 @@ from lama.geometry.primitives import Cylinder
 from lama.grasp.tolerances import DISC_STRIPS, MOUTH_DEPTH, MOUTH_SECTORS, OWN_CYLINDER_SIDES, PGSET2_RUN_CELLS, POLAR_CELLS, REACH_ANGLE_CELLS
 from lama.spatial.boxes import Box, BoxSet, Interval
 from lama.spatial.intersection import AlignedBox, IntersectionIndex, Solid, intersect
-from lama.spatial.swept import rotation_cover, translation_hull_all
+from lama.spatial.swept import Motion, hull_polyhedron, rotation_cover, sweep_all, translation_hull, translation_hull_all
 from lama.spatial.uncertain import PoseUncertainty, interaction_solid, pose_uncertainty
 from lama.spatial.world import Manipulator, World
-from lama.tolerances import LENGTH_EPS
+from lama.tolerances import DIRECTION_EPS, LENGTH_EPS
 
 TWO_PI = 2.0 * math.pi
 
@@ -857,6 +858,34 @@ def _nothing_removed(forbidden: BoxSet, before: BoxSet) -> bool:
     return forbidden.measure() <= 0.0 < before.measure()
 
 
+def motion_box(box: AlignedBox, gset_frame: Frame, start: Frame, end: Frame) -> AlignedBox:
+    """Where, in the grasp set's frame, a box of obstacle (given in that frame at
+    the motion's start) stands at some moment of the part's motion from
+    ``start`` to ``end`` -- origin straight, turning uniformly about the
+    vertical by ``phi`` (:class:`lama.spatial.swept.Motion` LINEAR): the grasps
+    the obstacle rules out during the motion lie within a finger's reach of it.
+
+    A world point ``q`` seen from the part at fraction ``s`` is
+    ``R'(-s phi) (u - s d')``: ``u`` the point in the part's frame at the start,
+    ``d'`` the displacement and ``R'`` the turn, both in that frame.  Over
+    ``s`` in [0, 1] that lies in the box's translation hull along ``-d'``
+    turned through [-phi, 0] about the part's origin
+    (:func:`lama.spatial.swept.rotation_cover`, which contains every turn): the
+    result is the aligned bounds of that cover, conservative.
+    """
+    rv = Rotation.from_matrix(end.rotation @ start.rotation.T).as_rotvec()
+    phi = float(np.linalg.norm(rv))
+    corners = gset_frame.apply(box.corners())
+    d = start.rotation.T @ (end.translation - start.translation)
+    hull = translation_hull(hull_polyhedron(corners), -d)
+    if phi <= DIRECTION_EPS:
+        pieces = (hull,)
+    else:
+        pieces = rotation_cover(hull, np.zeros(3), start.rotation.T @ (rv / phi), -phi, 0.0)
+    pts = gset_frame.inverse().apply(np.vstack([q.vertices for q in pieces]))
+    return AlignedBox.of_points(pts)
+
+
 def prune(
     gset: GraspSet,
     scene: GraspScene,
@@ -866,6 +895,7 @@ def prune(
     options: GraspOptions = GraspOptions(),
     stage: str = "INITIAL",
     displacement=None,
+    motion_end: Frame | None = None,
     own_rulings: Sequence[Ruling] | None = None,
     grip: GripError | None = None,
 ) -> Pruned:
@@ -873,9 +903,11 @@ def prune(
 
     ``part_pose`` defaults to the part's pose in the scene's world.  With a
     ``displacement`` (a world vector) the stage is the straight translation of
-    the part in the hand from ``part_pose`` by it (IV.2); the scene should then
-    leave the part out (it moves with the hand), and reach and mouths, which
-    the stages at the ends decide, are not repeated.
+    the part in the hand from ``part_pose`` by it (IV.2); with ``motion_end`` the
+    straight motion to that pose, turning the part uniformly about the vertical
+    through its origin as its origin runs straight (:func:`motion_box`).  The
+    scene should then leave the part out (it moves with the hand), and reach
+    and mouths, which the stages at the ends decide, are not repeated.
 
     ``own_rulings``: the rulings another static stage found against the part itself
     (its other primitives, its holes).  The part is rigid and the grasp set
@@ -910,7 +942,10 @@ def prune(
         return Pruned(gset.with_ranges(empty), stage, before, empty, empty, (ruling,))
     hand = HandGeometry.of(manipulator, opening, (opening - gset.width) / 2.0)
     gframe = part_pose @ gset.frame
+    if motion_end is not None:
+        displacement = motion_end.translation - part_pose.translation
     moving = displacement is not None
+    turning = motion_end is not None and np.abs(motion_end.rotation - part_pose.rotation).max() > DIRECTION_EPS
     d_world = np.zeros(3) if not moving else np.asarray(displacement, dtype=float)
     d_local = gframe.rotation.T @ d_world
     # The rules' boxes reach well past the range, so that subtracting their union
@@ -936,7 +971,9 @@ def prune(
             (wrist_out if r.volume == WRIST else finger_out).extend(ruled)
     for name, pieces in swept_volumes(gset, hand, bounds).items():
         world_pieces = tuple(p.transformed(gframe) for p in pieces)
-        if moving:
+        if turning:
+            world_pieces = sweep_all(tuple(p.transformed(gset.frame) for p in pieces), part_pose, motion_end, Motion.LINEAR)
+        elif moving:
             world_pieces = translation_hull_all(world_pieces, d_world)
         volume = Solid.from_polyhedra(f"HAND {name}", [(name, p) for p in world_pieces])
         queries += 1
@@ -952,7 +989,9 @@ def prune(
                 hits = intersect(volume, index.solid(other), gframe)
             for hit in hits:
                 box = hit.box
-                if moving:
+                if turning:
+                    box = motion_box(box, gset.frame, part_pose, motion_end)
+                elif moving:
                     box = AlignedBox.of_points(np.vstack([box.corners(), box.corners() - d_local]))
                 ruled = rule(gset, name, box, hand, wide)
                 forbidden = BoxSet.of(ruled, dim=2).intersection(before)
