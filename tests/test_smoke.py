@@ -28,3 +28,7 @@ def test_demo_checks_the_cell_and_exports_every_part(tmp_path, capsys):
     assert len(doc["exported"]) == 3
     vertices, faces = read_glb(tmp_path / "rod.glb")
     assert len(faces) > 0 and vertices.shape[1] == 3
+    # and the thesis's pick and place of the rod onto the pin (IV.8)
+    pick = doc["pick_and_place"]
+    assert pick["ok"] and pick["grasp"]["grasp_set"] == "SHAFT-END-CYL LGSET[2]"
+    assert pick["path"]["method"] == "rise-above" and "PISTON" in pick["path"]["straight"]["blocking"]

@@ -270,9 +270,36 @@ def cmd_export(args) -> int:
     return EXIT_OK if doc["watertight"] else EXIT_FAILED
 
 
+#: Where the thesis's IV.8 puts the rod (examples/piston/rod-onto-pin.lama): on
+#: the pin's axis in the piston's cavity, inches in the table's frame.
+IV8_ROD_DESTINATION = (1.045, 0.0, 1.944)
+
+
+def _demo_pick_and_place() -> tuple[dict, str]:
+    """The thesis's IV.8: the rod picked up from the table and carried onto the pin."""
+    from lama.geometry.frame import Frame
+    from lama.paths.report import path_report
+    from lama.units import LENGTH_UNITS
+
+    _, world, _ = load_world(str(example_path("piston", "rod-onto-pin.lama")))
+    inch = LENGTH_UNITS["INCH"]
+    goal = Frame.translation_only(tuple(v * inch for v in IV8_ROD_DESTINATION))
+    doc, _ = path_report(world, "ROD", goal, "INCH")
+    if not doc.get("ok"):
+        return doc, f"IV.8, the rod onto the pin: no plan ({doc.get('error', {}).get('message', '')})"
+    path = doc["path"]
+    text = (f"IV.8, the rod onto the pin (examples/piston/rod-onto-pin.lama): grasp {doc['grasp']['grasp_set']}; "
+            f"the hand comes down in {len(doc['approach']['waypoints']) - 1} legs; the straight way to the pin "
+            f"hits {', '.join(path['straight']['blocking'])}, so the rod goes {path['method']}, "
+            f"{len(path['waypoints'])} waypoints, {path['length']:.3g} in; contacts unavoidable there with "
+            f"{', '.join(doc['unavoidable_contacts']['solids']) or 'nothing'}")
+    return doc, text
+
+
 def cmd_demo(args) -> int:
     """The main job on the bundled piston example: read the parts and the cell,
-    check them, solve the cell's placements, export every part's mesh."""
+    check them, solve the cell's placements, export every part's mesh, and plan
+    the thesis's pick and place of the rod onto the pin (IV.8)."""
     from lama.constraints.placement import build_world
     from lama.geometry.mesh import export_part
     from lama.read.model import load
@@ -290,9 +317,11 @@ def cmd_demo(args) -> int:
         export_part(model.parts[name], target)
         written.append(str(target))
     summary["exported"] = written
-    text = format_summary(summary) + "\n" + "\n".join(f"  exported {w}" for w in written)
+    pick, pick_text = _demo_pick_and_place()
+    summary["pick_and_place"] = pick
+    text = format_summary(summary) + "\n" + "\n".join(f"  exported {w}" for w in written) + "\n" + pick_text
     _emit(args, summary, text)
-    return EXIT_OK
+    return EXIT_OK if pick.get("ok") else EXIT_FAILED
 
 
 def build_parser() -> argparse.ArgumentParser:
