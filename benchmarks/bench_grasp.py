@@ -55,16 +55,8 @@ STEPS_IN = (0.08, 0.04, 0.02, 0.01)
 QUICK_STEPS_IN = (0.08, 0.04)
 EXAMPLES = Path(__file__).resolve().parents[1] / "src" / "lama" / "examples"
 
-HEMMED = """(UNITS INCH)
-(OBJECT (TYPE RECT) (X 0.8) (Y 0.8) (Z 0.8) (NAME BLOCK-BODY))
-(PART BLOCK BLOCK-BODY)
-(MANIPULATOR LITTLE-ROBOT (REACH (-12 -12 0) (12 12 12)))
-(TABLE (X 24) (Y 24))
-(OBSTACLE LEFT-WALL (TYPE RECT) (X 0.2) (Y 1.3) (Z 1.2) (AT -0.85 0.05 0.6))
-(OBSTACLE RIGHT-WALL (TYPE RECT) (X 0.2) (Y 1.3) (Z 1.2) (AT 0.85 0.05 0.6))
-(OBSTACLE BACK-WALL (TYPE RECT) (X 1.5) (Y 0.2) (Z 1.2) (AT 0 0.6 0.6))
-(PLACE BLOCK (AT 0 0 0.4))
-"""
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.grasp.test_prune import HEMMED  # noqa: E402  (the test's cell: a block hemmed in on three sides)
 
 
 def scenes():
