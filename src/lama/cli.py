@@ -368,7 +368,8 @@ def build_parser() -> argparse.ArgumentParser:
     gr.add_argument("--json", action="store_true", help="print one JSON document")
     gr.set_defaults(func=cmd_grasp)
 
-    pa = sub.add_parser("path", help="a collision-free path for a part to a pose (exit 1 if none is found)")
+    pa = sub.add_parser("path", help="pick and place: the grasp, the hand's approach and a collision-free path "
+                                     "for a part to a pose (exit 1 if none is found)")
     pa.add_argument("cell", metavar="CELL")
     pa.add_argument("--part", required=True, help="the part to move")
     pa.add_argument("--to", required=True, metavar="'X Y Z'", help="the part's goal position, in the cell's unit")
