@@ -39,6 +39,9 @@ def test_the_rod_is_carried_over_the_vise_in_the_piston_cell(piston):
     assert doc["grasp"]["kind"] == "LGSET" and doc["grasp"]["grasp_set"].startswith("BAR LGSET")
     assert doc["approach"]["waypoints"][-1] == pytest.approx(doc["path"]["waypoints"][0])
     assert doc["approach"]["waypoints"][0] == pytest.approx({"x": 0.0, "y": 0.0, "z": 6.0, "r": 0.0})
+    # the fingers stand open by the accuracy: coming down, they need not touch the rod
+    assert doc["approach"]["unavoidable_contacts"]["accuracy"] == pytest.approx(0.005)
+    assert "ROD" not in doc["approach"]["unavoidable_contacts"]["solids"]
     path = doc["path"]
     assert path["method"] == "rise-above"
     assert set(path["straight"]["blocking"]) == {"VISE"}

@@ -133,6 +133,8 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
             start, goal = planned.path.start, planned.path.goal
             doc["grasp"] = _grasp_doc(pick, k)
             doc["approach"] = pick.approach_leg.to_dict(unit)
+            at_grasp = approach_contacts(pick.approach_leg.scene, pick.approach.path)
+            doc["approach"]["unavoidable_contacts"] = at_grasp.to_dict(unit)
             lines.append(f"grasp: {pick.choice.chosen.name} ({pick.choice.chosen.label}), "
                          f"hand at {_pose_text(start, k)}, open {pick.choice.opening * k:.4g} {u} on the way down")
             for r in pick.rejected:
@@ -140,6 +142,7 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
             lines.append("approach (the hand, empty):")
             lines.extend("  " + line for line in _path_lines(pick.approach, k, u))
             lines.extend("  " + line for line in _uncertainty_lines(pick.approach_leg))
+            lines.extend("  " + line for line in _contacts_text(at_grasp, k, u))
         else:
             g = grip
             start = g.hand_pose(placed.pose)
