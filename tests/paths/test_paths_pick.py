@@ -158,3 +158,50 @@ def test_a_part_already_in_the_hand_is_carried_as_the_cell_holds_it():
     doc, _ = path_report(world, "PIN", Frame.from_offset_angles((-2.0 * INCH, 2.0 * INCH, 0.0805 * INCH),
                                                                  (0.0, 1.5707963267948966, 0.0)), "INCH")
     assert doc["ok"] is False and doc["error"]["kind"] == "OutOfReach"
+
+
+# --- cells nobody tuned it to: random clutter ----------------------------------------------
+
+
+def _random_cell(rng) -> tuple[str, Frame]:
+    """A block on the table among random boxes, four of them close around it (none
+    on it or on the goal)."""
+    lines = [OPEN.replace("(PLACE BLOCK (AT 0 0 0.4))\n", "")]
+    goal = np.array([rng.uniform(2.0, 4.0), rng.uniform(-3.0, 3.0)])
+    placed, boxes = 0, []
+    while placed < 10:
+        near = placed < 4
+        c = np.round(rng.uniform(-1.3, 1.3, 2) if near else rng.uniform(-4.5, 4.5, 2), 3)
+        size = np.round(rng.uniform(0.2, 1.0, 2), 3)
+        h = round(float(rng.uniform(0.3, 2.5)), 3)
+        if np.all(np.abs(c) < size / 2 + 0.41) or np.all(np.abs(c - goal) < size / 2 + 0.6):
+            continue  # it would stand on the block or on the goal
+        if any(np.all(np.abs(c - c2) < (size + s2) / 2 + 0.01) for c2, s2 in boxes):
+            continue  # or on another box
+        boxes.append((c, size))
+        lines.append(f"(OBSTACLE BOX-{placed} (TYPE RECT) (X {size[0]}) (Y {size[1]}) (Z {h}) "
+                     f"(AT {c[0]} {c[1]} {h / 2}))")
+        placed += 1
+    lines.append("(PLACE BLOCK (AT 0 0 0.4))")
+    return "\n".join(lines) + "\n", Frame.translation_only((goal[0] * INCH, goal[1] * INCH, 0.4 * INCH))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_pick_and_place_among_random_boxes_is_clear_or_says_why(seed):
+    text, goal = _random_cell(np.random.default_rng(seed))
+    world = world_of(text)
+    op = Operation("BLOCK", (goal,))
+    try:
+        pick = plan_pick_and_place(world, op)
+    except (NoPickAndPlace, PartPoseInCollision) as e:
+        assert e.evidence() and (e.blocking or getattr(e, "grasp", None) is not None)
+        json.dumps(e.evidence())
+        return
+    a = pick.approach.path
+    raw = RawChecker(world, a.start.as_tuple(), (), a.opening)
+    assert raw.overlaps_along(as_tuples(a), step=0.02 * INCH) == []
+    t = pick.transfer.path
+    held = world.attach("BLOCK", HAND)
+    raw = RawChecker(held, t.start.as_tuple(), ("BLOCK",), t.opening)
+    assert raw.overlaps_along(as_tuples(t), step=0.02 * INCH) == []
+    assert t.goal.same(pick.grip.hand_pose(goal))
