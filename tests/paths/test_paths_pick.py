@@ -205,3 +205,20 @@ def test_pick_and_place_among_random_boxes_is_clear_or_says_why(seed):
     raw = RawChecker(held, t.start.as_tuple(), ("BLOCK",), t.opening)
     assert raw.overlaps_along(as_tuples(t), step=0.02 * INCH) == []
     assert t.goal.same(pick.grip.hand_pose(goal))
+
+
+def test_a_hand_that_must_turn_among_boxes_turns_above_them_then_comes_down():
+    """Random cell 3: the grasp needs the hand turned a quarter turn; turning on the
+    way down would sweep the wrist into a box beside the part, so rise-above
+    turns at the start's height and descends straight (no sampling needed)."""
+    text, goal = _random_cell(np.random.default_rng(3))
+    world = world_of(text)
+    pick = plan_pick_and_place(world, Operation("BLOCK", (goal,)))
+    a = pick.approach
+    assert a.method == "rise-above" and not a.straight.clear
+    w = a.path.waypoints
+    assert abs(w[-1].r - w[0].r) > 1.0
+    assert w[-2].r == pytest.approx(w[-1].r) and (w[-2].x, w[-2].y) == pytest.approx((w[-1].x, w[-1].y))
+    assert w[-2].z > w[-1].z  # the last leg: straight down, already turned
+    raw = RawChecker(world, w[0].as_tuple(), (), a.path.opening)
+    assert raw.overlaps_along(as_tuples(a.path), step=0.02 * INCH) == []

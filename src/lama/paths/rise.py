@@ -15,6 +15,11 @@ the largest declared position uncertainty of the blocking solids and the
 manipulator's accuracy; the hand rises until the lowest point of the hand and
 its load is that far above the top.
 
+A blocked rise or descent that also turns the hand (R) is split, beyond the
+thesis, into a turn at its higher end and a straight rise or descent without
+turning: the hand coming down onto a grasp turns above the clutter, where there
+is room.
+
 The thesis names the case where the heuristic fails: "If part of the object is
 inserted into another object ... we cannot rely on moving up to avoid the
 collision which happens when we try to move it" -- and close-up motion near the
@@ -36,7 +41,7 @@ from lama.paths.errors import RiseAboveFailed
 from lama.paths.path import HandPose
 from lama.paths.scene import PathScene
 from lama.paths.segment import SegmentCheck, check_segment
-from lama.paths.tolerances import POSE_EPS, RISE_CLEARANCE, RISE_MAX_DEPTH
+from lama.paths.tolerances import ANGLE_EPS, POSE_EPS, RISE_CLEARANCE, RISE_MAX_DEPTH
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,6 +116,15 @@ def rise_above(
             return fallback(a, b, err, depth)
 
         if _vertical(a, b):
+            if abs(a.r - b.r) > ANGLE_EPS and abs(a.z - b.z) > POSE_EPS and depth < max_depth:
+                # a rise or descent that also turns: turn at the higher end, where
+                # there is room, and go straight up or down without turning
+                high, low = (a, b) if a.z >= b.z else (b, a)
+                turned = high.moved(r=low.r)
+                legs: list[Leg] = []
+                for p, q in ((a, turned), (turned, b)):
+                    legs.extend(plan(p, q, depth + 1, None))
+                return legs
             return fail("vertical", "the segment is a straight rise or descent and still collides "
                         "(a part inside another, or close-up motion near the target; thesis IV.7.2)")
         if depth >= max_depth:
