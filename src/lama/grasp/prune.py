@@ -378,10 +378,14 @@ def grip_error(gset: GraspSet, world: World, part_pose: Frame | None = None) -> 
     r = float(np.max(np.linalg.norm(corners - centre, axis=1)))
     u = pu.uncertainty
     p, a, t = float(u.position), float(u.angle), float(u.tilt)
-    arm = r + math.sqrt(2.0) * p
+    # a part clamped in the vise is displaced along z too (pu.vertical): |d| <=
+    # sqrt(3) p and |d . u| <= sqrt(3) p for any unit u
+    arm = r + math.sqrt(3.0 if pu.vertical else 2.0) * p
 
     def bound(*directions: np.ndarray) -> float:
         s, h = _spread(directions)
+        if pu.vertical:
+            s = math.sqrt(3.0)
         return p * s + arm * (a * h + 2.0 * t)
 
     x, y, z = g.axis(0), g.axis(1), g.axis(2)

@@ -25,47 +25,77 @@ from lama.spatial.intersection import Solid
 from lama.spatial.world import Uncertainty, World
 
 
+#: The fixture that clamps parts; the physical backend moves it with what it clamps.
+VISE = "VISE"
+
+
 @dataclass(frozen=True)
 class PoseUncertainty:
-    """Where a part may really be (LANGUAGE.md 4, :meth:`World.sampled`): ``uncertainty``
-    (the world's scalar POSITION, ANGLE, TILT) declared on ``source`` -- the part
-    itself, or the part at the root of its holders, which it follows -- about
-    ``centre``, that part's origin in the world."""
+    """Where a part may really be (LANGUAGE.md 4): ``uncertainty`` (the world's
+    scalar POSITION, ANGLE, TILT) declared on ``source`` -- the part itself, or
+    the part at the root of its holders, which it follows -- about ``centre``,
+    that part's origin in the world.
+
+    ``vertical``: the displacement runs along z too and TILT applies -- a part
+    clamped in the vise, which the physical backend moves (with the vise) by
+    its declared uncertainty along every axis (:mod:`lama.sim.physics`); a part
+    resting on something keeps its support (:meth:`World.sampled`).
+    """
 
     source: str
     uncertainty: Uncertainty
     centre: tuple[float, float, float]
+    vertical: bool = False
 
     def ranges(self) -> PoseRanges:
         """The same ranges as :mod:`lama.spatial.interaction` takes them, about a
-        frame with the world's axes at ``centre``: +-POSITION along x and y (none
-        along z), +-TILT about x and y, +-ANGLE about z (``World.sampled``'s
-        ``Rz Ry Rx``)."""
+        frame with the world's axes at ``centre``: +-POSITION along x and y (and
+        z when ``vertical``), +-TILT about x and y, +-ANGLE about z
+        (``World.sampled``'s ``Rz Ry Rx``)."""
         u = self.uncertainty
-        return PoseRanges(position=(u.position, u.position, 0.0), angles=(u.tilt, u.tilt, u.angle))
+        z = u.position if self.vertical else 0.0
+        return PoseRanges(position=(u.position, u.position, z), angles=(u.tilt, u.tilt, u.angle))
 
     def frame(self) -> Frame:
         return Frame.translation_only(self.centre)
 
 
+def _declared(placed) -> bool:
+    u = placed.uncertainty
+    return u.position > 0.0 or u.angle > 0.0 or u.tilt > 0.0
+
+
 def pose_uncertainty(world: World, name: str) -> PoseUncertainty | None:
-    """How uncertain the pose of ``name`` is, exactly as :meth:`World.sampled` draws
-    it; None when it is certain: a fixture, a part attached (through its
-    holders) to the hand, the vise or a fixture, or one declared without
-    uncertainty."""
+    """How uncertain the pose of ``name`` is, as the cell's samples draw it; None
+    when it is certain.
+
+    A part resting on something moves as :meth:`World.sampled` draws it; a part
+    attached to another part follows the part at the root of its holders; a part
+    clamped in the vise moves, with the vise, by its own declared uncertainty
+    along every axis (``vertical``), and so does the VISE itself (by the first
+    clamped part's, in name order, as :mod:`lama.sim.physics` draws it).  The
+    hand's load is certain (the hand's positioning error is its accuracy), and
+    so are the other fixtures and parts declared without uncertainty.
+    """
+    if name == VISE and name not in world.parts:
+        for n in sorted(world.parts):
+            placed = world.parts[n]
+            if placed.holder == VISE and _declared(placed):
+                return PoseUncertainty(n, placed.uncertainty, tuple(float(v) for v in placed.pose.translation), True)
+        return None
     if name not in world.parts:
         return None
     root = name
-    while world.parts[root].holder is not None:
+    while world.parts[root].holder is not None and world.parts[root].holder != VISE:
         holder = world.parts[root].holder
         if holder not in world.parts:
             return None
         root = holder
     placed = world.parts[root]
-    u = placed.uncertainty
-    if not (u.position > 0.0 or u.angle > 0.0 or u.tilt > 0.0):
+    if not _declared(placed):
         return None
-    return PoseUncertainty(root, u, tuple(float(v) for v in placed.pose.translation))
+    return PoseUncertainty(root, placed.uncertainty, tuple(float(v) for v in placed.pose.translation),
+                           placed.holder == VISE)
 
 
 def interaction_solid(world: World, name: str) -> Solid:
@@ -88,4 +118,4 @@ def interaction_solid(world: World, name: str) -> Solid:
     return Solid.from_polyhedra(name, pieces)
 
 
-__all__ = ["PoseUncertainty", "interaction_solid", "pose_uncertainty"]
+__all__ = ["VISE", "PoseUncertainty", "interaction_solid", "pose_uncertainty"]
