@@ -216,13 +216,17 @@ def pick_rows() -> None:
     from lama.paths.pick import plan_approach, plan_transfer
     from lama.grasp import choose
     from tests.grasp.test_prune import HEMMED
+    from tests.paths.test_paths_pick import _crate
 
     print("\n3. pick and place (IV.1.3): grasp ranges and choice, the approach, the transfer;")
     print("   time of each, and the total in units of the baseline's check of the straight transfer")
     hemmed = world_of(HEMMED)
     away = Frame.from_offset_angles((3.0 * INCH, -1.0 * INCH, 0.4 * INCH), (0.0, 0.0, math.pi / 2))
+    along = Operation("BLOCK", (Frame.translation_only((3.0 * INCH, 0.0, 0.4 * INCH)),))
     cases = [("piston", "IV.8: rod onto the pin", example_world("piston/rod-onto-pin.lama"), ROD_INSERTION),
-             ("hemmed", "block out of its corner", hemmed, Operation("BLOCK", (away,)))]
+             ("hemmed", "block out of its corner", hemmed, Operation("BLOCK", (away,))),
+             ("crate", "past a certain crate", world_of(_crate(0.85, 0.0)), along),
+             ("crate", "past an uncertain crate", world_of(_crate(0.85, 0.25)), along)]
     for cell_name, label, world, op in cases:
         t_total, pick = timed(lambda: plan_pick_and_place(world, op), 3)
         t_grasp, choice = timed(lambda: choose(legal_grasps(world, op), world), 3)
