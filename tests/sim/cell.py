@@ -180,9 +180,9 @@ def _physics_promises() -> Promises:
         # hand by as much (the true penetration, micrometres, is test_physics's).
         inside=ACCURACY + RESOLUTION,
         # G has no offset: the encoder rounds by RESOLUTION/2, and the pads sink
-        # into the part they squeeze (soft contacts: up to 21 um each at 5 N on the
-        # 51 g BLOCK at rest, 30 um at the deepest, seeds 0-5 and 9): 25 um a pad.
-        grip=RESOLUTION / 2 + 2 * 25e-6,
+        # into the part they squeeze (their compliant skin, PAD_SOLIMP: 1.7 um
+        # each at 5 N on the 51 g BLOCK at rest, seeds 0-9): 5 um a pad.
+        grip=RESOLUTION / 2 + 2 * 5e-6,
         # A rise is two readings (RESOLUTION/2 each); the guarded stop it is
         # compared with is two more and a tick (2 um), times the slope; the
         # complying servo yields by its force over HAND_KP (0.5 N: 2.5 um).  The
@@ -235,22 +235,6 @@ BACKENDS = [
     pytest.param(Backend(physical, PHYSICS), id="physics",
                  marks=() if ph is not None else (pytest.mark.skip(reason="mujoco is not installed"),)),
 ]
-
-
-def backends(**defects: str):
-    """:data:`BACKENDS`, the ones named (by id) marked ``xfail(strict=True)`` with
-    the defect given: a check a backend fails for a known reason that is not a
-    tolerance."""
-    out = []
-    for p in BACKENDS:
-        marks = tuple(p.marks)
-        if p.id in defects:
-            marks += (pytest.mark.xfail(strict=True, reason=defects[p.id]),)
-        out.append(pytest.param(*p.values, id=p.id, marks=marks))
-    unknown = set(defects) - {p.id for p in BACKENDS}
-    if unknown:
-        raise ValueError(f"expected backend ids of {[p.id for p in BACKENDS]}, found {sorted(unknown)}")
-    return out
 
 
 def inches(**axes):

@@ -221,6 +221,38 @@ def test_closing_the_grip_on_a_part_measures_its_width(pin_on_table):
     assert b.world.parts["PIN"].holder == "HAND"
 
 
+@pytest.fixture(scope="module")
+def block_on_table():
+    text = ("(UNITS INCH)(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))(PART BLOCK BLOCK-BODY)"
+            "(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001))(TABLE (X 12) (Y 12))"
+            "(PLACE BLOCK (AT 0 0 0.4))")
+    model = loads(text)
+    world, _ = build_world(model.cell, dict(model.parts))
+    return world
+
+
+def test_a_part_gripped_on_its_support_comes_to_rest_reading_minus_its_weight(block_on_table):
+    # Seed 0's hand offset (35 um in x) makes the first finger push the block
+    # across the table before the second meets it: with pads of a constant 0.9999
+    # impedance it then rocked in the grip for ever (lama.sim.physics, "The pads").
+    b = PhysicsBackend(block_on_table, seed=0, start={"Z": 0.3 * INCH, "G": 1.02 * INCH},
+                       options=PhysicsOptions(sensor_noise=False, penetration_every=0))
+    res = move(b, "G", -0.1 * INCH, guard=ForceTest("GFORCE", "<", 5.0))
+    assert res.termination is Termination.FORCE and b.held() == ("BLOCK",)
+    weight = b.model.body_mass[b.model.body("BLOCK").id] * mjcf.GRAVITY
+    path, readings = [], []
+    for _ in range(100):
+        readings.append(b.wait(CONTROL_PERIOD))
+        path.append(b.part_pose("BLOCK").translation)
+    assert float(np.ptp(np.array(path), axis=0).max()) < 1e-6
+    assert max(max(abs(f.x), abs(f.y), abs(f.z)) for f in readings) < 1.0
+    assert max(f.z for f in readings) - min(f.z for f in readings) < 0.05
+    # Its weight is compensated from the grip on, while the table still carries it.
+    assert readings[-1].z == pytest.approx(-weight, abs=0.35)
+    assert move(b, "Z", 0.05 * INCH).termination is Termination.POSITION
+    assert b.wait(0.02).z == pytest.approx(0.0, abs=0.05)  # lifted: the hand carries it
+
+
 def test_closing_the_grip_on_nothing_reaches_the_minimum(post_world):
     b = PhysicsBackend(post_world, seed=3, start={"Z": 1.0 * INCH, "G": 0.2 * INCH})
     res = move(b, "G", -0.3 * INCH, guard=ForceTest("GFORCE", "<", 5.0))

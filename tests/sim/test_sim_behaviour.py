@@ -16,7 +16,7 @@ import pytest
 from lama.llama import LlamaSyntaxError, read_program, run_program
 from lama.sim.protocol import ManipulatorBackend, Termination
 
-from .cell import BACKENDS, INCH, backends, inches, world
+from .cell import BACKENDS, INCH, inches, world
 
 RES = 0.001 * INCH
 OUNCE = 0.27801385095378
@@ -102,12 +102,7 @@ def test_closing_the_grip_on_a_part_measures_its_width(make):
     assert grip.result.forces.g == tol.tripped(5.0, tol.overshoot_grip)
 
 
-@pytest.mark.parametrize("make", backends(physics=(
-    "lama.sim.physics: a part gripped while it rests on the table does not come to rest: seed 0, noise off, "
-    "all axes holding for 0.3 s after the grip, BLOCK jitters 19 um in x and 14 um in z and the wrist reads "
-    "ZFORCE 0 to -6.8 N and XFORCE -7.9 to 1.2 N (past DETECT-CONTACT, 1.11 N, on 130 of 300 ticks; the "
-    "reading also subtracts the held part's weight, 0.50 N, while the table carries it), so the guarded "
-    "lift's first tick reads ZFORCE -1.55 N and it ends by FORCE unmoved")))
+@every_backend
 def test_a_part_gripped_on_the_table_is_lifted_still_squeezed(make):
     tol = make.promises
     b, r = run(make, GRIP + "(CHANGE Z BY 0.2 WHILE (ZFORCE < DETECT-CONTACT))\nWIDTH", Z=0.5)
@@ -181,11 +176,7 @@ def test_a_force_driven_push_ends_when_its_force_is_reached(make):
     assert "WALL" in rec.result.contacts
 
 
-@pytest.mark.parametrize("make", backends(physics=(
-    "lama.sim.physics: after a motion stops on a contact, each stopped axis's set point is put at its "
-    "true position and held for STOP_SETTLE_TIME, so the push's -3.25 N relaxes and GETHF XFORCE "
-    "reads -0.18 N (seed 0); the kinematic backend's forces() keeps the stop's reading. The protocol "
-    "does not say which a reading after a stop is")))
+@every_backend
 def test_after_a_force_driven_push_the_reading_is_the_push_force(make):
     tol = make.promises
     b, r = run(make, PUSH, X=-3, Z=1, G=0)

@@ -46,7 +46,9 @@ What the model holds (every number is a documented constant below):
   clearance) and 0.9999 1.5 um, with no other change seen.  MuJoCo's contact
   stiffness scales with the bodies' masses, which is why a light pin needs the
   harder impedance.  The fingers and the jaws (higher ``priority``, so their
-  parameters govern their contacts) have friction 0.8 and torsional friction.
+  parameters govern their contacts) have friction 0.8 and torsional friction,
+  and :data:`GRIP_SOLIMP`: a 2 um compliant skin, so that a heavy part's load
+  spreads over a pad's face instead of flickering between its edges.
 
 Names (the backend finds everything by them): bodies ``HAND:CARRIAGE``,
 ``HAND``, ``HAND:FINGER-1``, ``HAND:FINGER-2``, ``VISE``, ``VISE:FIXED-JAW``,
@@ -98,9 +100,13 @@ CONTACT_SOLREF = (0.002, 1.0)
 #: 12.7 um clearance.  PHYSICS.md measured 0.99 in the bore (1-2 um); at 0.99 the
 #: 1.4 g pin bottoming at 3 N sank 18 um, at 0.9999 1.5 um (module notes).
 CONTACT_SOLIMP = (0.9999, 0.9999, 1e-6)
-#: Impedance of the fingers' and the jaws' contacts: a gripped 1.6 g pin sinks
-#: ~200 um into the fingers at dmax 0.99 and ~2 um at this (PHYSICS.md).
-GRIP_SOLIMP = (0.9999, 0.9999, 1e-6)
+#: Impedance of the fingers' and the jaws' contacts (the pads): a compliant skin
+#: on a hard pad, from 0.9 at first touch to 0.9999 at 2 um of penetration.  A
+#: gripped 1.6 g pin sinks ~200 um into the fingers at dmax 0.99 and ~2 um at
+#: 0.9999 (PHYSICS.md); a constant 0.9999 let a pad pressing on something heavy
+#: sink only nanometres, so its flat contacts flickered and a block gripped on
+#: the table never came to rest (lama.sim.physics, "The pads").
+GRIP_SOLIMP = (0.9, 0.9999, 2e-6)
 #: Contact margin, metres: contacts only where solids touch.
 CONTACT_MARGIN = 0.0
 #: Sliding, torsional and rolling friction between parts (lubricated steel).

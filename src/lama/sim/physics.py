@@ -25,7 +25,12 @@ ten physics steps a tick:
   axes the motion moves (a grip's steady squeeze does not stop a hand motion).
 - *Force-driven pushes* (WITH on the axis's own force): the axis moves toward
   its maximum displacement (or its limit) and stops by FORCE on the first tick
-  the magnitude of its force reaches the push force.
+  the magnitude of its force reaches the push force.  It then holds its set
+  point where the stop left it, beyond the contact by the compression the push
+  made (here mostly its servo's: the push over the servo's stiffness), so it
+  goes on pushing: the reading after the stop is the push's force (the
+  protocol's convention).  The other axes hold where they are, as after a
+  guarded stop.
 - *Compliance* (WITH (YFORCE = f) while others move): each complying axis is
   servoed to its force by admittance: its set point moves at
   ``-K (reading - f)`` (:data:`ADMITTANCE_TRANSLATION`,
@@ -46,12 +51,26 @@ axes, torques about the hand's origin between the fingertips):
 
 - the wrist sensor's force and torque (the force the arm exerts on the hand
   body, so the hand's contacts and what it holds, its inertia included) less
-  the weight of the hand and of what it holds (a tared sensor), plus a bias
+  the weight of the hand and of what it holds (a tared, payload-compensated
+  sensor: see "What the reading subtracts" below), plus a bias
   sampled once per run uniformly within :data:`SENSOR_BIAS_FORCE` /
   :data:`SENSOR_BIAS_TORQUE` and Gaussian noise of :data:`SENSOR_NOISE_FORCE` /
   :data:`SENSOR_NOISE_TORQUE` on every tick (MuJoCo's sensors are noiseless);
 - GFORCE: the grip servo's squeeze (positive pressing); VGFORCE likewise for
   the vise; VRYFORCE: the vise servo's torque.  Noise of :data:`SENSOR_NOISE_GRIP`.
+
+What the reading subtracts.  The weight of a part is compensated from the
+moment the hand holds it (it touches both fingers while the grip squeezes, as
+the backend finds at the end of each motion: so from the end of the grip
+that closed on it), whatever else still carries it, because that is what a
+payload-compensated wrist sensor does: the controller knows its payload, not
+the contact forces on it.  While a support still carries a held part the
+reading is therefore minus its weight along z (the hand seems to press it down
+with its weight: -0.50 N for the 51 g block gripped on the table), and it comes
+to 0 as a lift takes the weight off the support.  A guard above the weight
+(DETECT-CONTACT, 4 oz, 1.11 N, against the block's 0.50 N) lifts a part gripped
+on its support; a lighter guard would stop such a lift on its first tick, as it
+would on a real payload-compensated arm.
 
 Positioning error (the manipulator's ACCURACY and RESOLUTION, thesis I.1): each
 of X, Y and Z has a constant error sampled uniformly within the ACCURACY: the
@@ -74,8 +93,8 @@ grasp); a part touching both fingers while the grip squeezes is held.  Three
 grasp models (:attr:`PhysicsOptions.grasp`):
 
 - ``"friction"`` (the default): the part is held by the fingers' friction only
-  (mu 0.8 and solimp 0.9999 on the pads, 15 N; PHYSICS.md: that held a pin
-  through Inoue's insertion, 20/20 assembled).  It can slip, turn and creep in
+  (mu 0.8 and :data:`PAD_SOLIMP` on the pads, 15 N; PHYSICS.md: that held a
+  pin through Inoue's insertion, 20/20 assembled).  It can slip, turn and creep in
   the grip as the contact physics says (the Little Robot's fingers are 0.1 in
   wide: a pin gripped across them turns under a wedging moment); it is the
   honest model, and the default because it is.
@@ -101,6 +120,33 @@ slips as the weld grasp does (``2 mu squeeze`` across the jaws' axis and that
 times :data:`CLAMP_TORSION_FRACTION` of the jaws' smaller side about it), after
 which the jaws' friction contacts, squeezing again, hold it for the rest of the
 clamp.  ``"friction"`` keeps the jaws' contacts all along.
+
+The pads.  MuJoCo scales a contact's stiffness with the inertia it acts on, so
+at a constant impedance of 0.9999 (as every other contact's) a pad pressing on something heavy hardly sinks into it: the
+51 g block squeezed with 5 N a tenth of a micrometre, the fingertips of the
+0.5 kg carriage pressing on the table a few nanometres.  A tilt of the part by
+tens of microradians across a pad's 12.8 mm, or one timestep's travel at the
+residual speeds, is more than that, so the pads' flat contacts flickered on and off.  A
+block gripped on the table (seed 0: the hand's 35 um offset makes the first
+finger push it across the table before the second meets it) bore on one pad's
+top edge and on the other's bottom edge; the squeeze's couple turned it over to
+the opposite edges, the grip's servo (its set point 0.25 mm inside the part)
+drove the fingers 15-25 um into it after it, and it never came to rest (noise
+off, every axis holding for 0.3 s after the grip: the block rocked between -720
+and +190 urad, 19 um in x and 14 um in z; the wrist read XFORCE -7.9 to 1.2 N
+and ZFORCE 0 to -6.8 N, past DETECT-CONTACT's 1.11 N on 132 of the 300 ticks;
+a guarded lift stopped on its first tick).  Fingertips sliding on the table
+under a 2 N press lost contact on one tick in six (ZFORCE's standard
+deviation 0.9 N).  :data:`PAD_SOLIMP` gives the pads a compliant skin instead:
+their impedance rises from 0.9 at first touch to 0.9999 at 2 um (MuJoCo's
+solimp ramp), so a heavy part sinks a micrometre or two into them and its load
+spreads over their faces (the same run: the block still within 0.4 um, its
+tilt within 4 urad, XFORCE -0.26 to -0.18 N and ZFORCE -0.80 to -0.72 N, the
+weight's -0.50 N included; the press slides on the table with ZFORCE steady
+within 0.01 N), while the 1.6 g pin sinks through the skin (2 um at 15 N)
+and is held as hard as before (Inoue's campaign: 20/20, pin-block
+penetration at most 2.42 um, as before).  The other contacts keep the model's
+impedance: the bore's clearance needs it.
 
 A part held at the start (holder HAND in the World) is gripped with
 :attr:`PhysicsOptions.grip_force`: the fingers are placed on it and the weld
@@ -203,7 +249,8 @@ MAX_MOTION_TIME = 60.0
 #: After a motion stopped on a contact (FORCE, TIME) the axes hold where they
 #: stopped for this long (seconds) while the contact force relaxes, so that the
 #: next motion's tests start from the reading at rest, not from the one that
-#: stopped this motion (which MotionResult.forces reports).
+#: stopped this motion (which MotionResult.forces reports); a push that reached
+#: its force goes on pushing meanwhile (module notes).
 STOP_SETTLE_TIME = 0.02
 #: The radius (metres) that turns a rotation into a length: the RESOLUTION of
 #: R and VRY is the manipulator's over it, and rotation speeds are per it.
@@ -244,6 +291,12 @@ REGRIP_TICKS = 50
 #: The weld clamp model: the lever (m) of the jaws' friction about their
 #: squeeze axis, as a fraction of the jaws' smaller side.
 CLAMP_TORSION_FRACTION = 0.25
+
+#: The impedance (solimp dmin, dmax, width) of the pads, the fingers' and the
+#: vise jaws' contacts (:data:`lama.sim.mjcf.GRIP_SOLIMP`): a pad stiffens from
+#: 0.9 at first touch to 0.9999 at 2 um of penetration, a compliant skin on a
+#: hard pad (module notes, "The pads").
+PAD_SOLIMP = mjcf.GRIP_SOLIMP
 
 _TRANSLATIONS = ("X", "Y", "Z")
 _ROTATIONS = ("R", "VRY")
@@ -1185,6 +1238,7 @@ class PhysicsBackend(ManipulatorViews):
         history.append(np.array([self.true_position(a) for a in moving]))
         scale = np.array([STALL_ANGLE if a in _ROTATIONS else STALL_DISTANCE for a in moving])
         termination = Termination.POSITION
+        pushed = False
         reading = now
         max_ticks = int(round(MAX_MOTION_TIME / CONTROL_PERIOD))
         record = self._options.record
@@ -1207,6 +1261,7 @@ class PhysicsBackend(ManipulatorViews):
                 break
             if any(dv.push is not None and abs(reading.of_axis(dv.axis)) >= dv.push for dv in drives.values()):
                 termination = Termination.FORCE
+                pushed = True
                 break
             if all(dv.arrived and self._at(dv) for dv in drives.values()):
                 termination = Termination.POSITION
@@ -1219,7 +1274,7 @@ class PhysicsBackend(ManipulatorViews):
                     break
         else:
             termination = Termination.TIME
-        self._finish(drives, comply, termination)
+        self._finish(drives, comply, termination, pushed)
         if termination is not Termination.POSITION:
             for _ in range(int(round(STOP_SETTLE_TIME / CONTROL_PERIOD))):
                 self._tick()
@@ -1325,9 +1380,12 @@ class PhysicsBackend(ManipulatorViews):
         tol = POSITION_FRACTION * self._resolution(dv.axis)
         return abs(self.true_position(dv.axis) - dv.target) <= tol
 
-    def _finish(self, drives: Mapping[str, _Drive], comply: Mapping[str, float], termination: Termination) -> None:
+    def _finish(self, drives: Mapping[str, _Drive], comply: Mapping[str, float], termination: Termination,
+                pushed: bool = False) -> None:
         """After a motion every hand axis holds where it is; a grip (or the vise's
-        jaws) stopped on something keeps squeezing."""
+        jaws) stopped on something keeps squeezing; when a push ended the motion
+        by reaching its force (``pushed``), each pushing axis holds its set point
+        and goes on pushing (the protocol's convention)."""
         for axis in list(drives) + list(comply):
             if axis in _GRIPS and termination is not Termination.POSITION:
                 continue
@@ -1336,6 +1394,8 @@ class PhysicsBackend(ManipulatorViews):
                 continue
             if termination is Termination.POSITION and axis in drives:
                 self._setpoint[axis] = drives[axis].target
+            elif pushed and axis in drives and drives[axis].push is not None:
+                continue  # a push that reached its force holds its set point: it goes on pushing
             else:
                 self._setpoint[axis] = self.true_position(axis)
         self._write_ctrl()
@@ -1398,6 +1458,7 @@ __all__ = [
     "CONTROL_PERIOD",
     "GRIP_FORCE",
     "MAX_MOTION_TIME",
+    "PAD_SOLIMP",
     "PenetrationReport",
     "PhysicsBackend",
     "PhysicsOptions",

@@ -33,6 +33,21 @@ Conventions (SI: metres, radians, newtons, newton-metres):
   without any test ending it, and was aborted after the stall time; thesis
   V.3.2: "a motion is aborted after a time greater than a global threshold
   elapses without perceptible motion").
+- After a motion every axis holds: ``forces()`` is the reading as they hold,
+  ``MotionResult.forces`` the one the motion ended on.  A force-driven push
+  (WITH on the moving axis's own force) that reached its force holds its
+  servo's set point where the stop left it, beyond the contact by the
+  compression the push made (the contact's, the servo's, the arm's), as a
+  position-held manipulator does: nothing relaxes the compression, so it goes
+  on pushing, and the reading after it is the push's force (within the
+  sensor's noise) until a later motion moves that axis.  After a guarded stop
+  (WHILE, the emergency stop) or a stall (TIME) the stopped axes hold where
+  they are: the physical backend lets the contact relax before the next motion
+  (lama.sim.physics, ``STOP_SETTLE_TIME``), the kinematic one reports the
+  stop's reading; a program should not rely on either.  The kinematic backend
+  is quasi-static: each of its motions' forces rise from rest, so a motion
+  after a push does not feel the push, where the physical backend's (and a
+  real manipulator's) tests start from the push's force.
 """
 
 from __future__ import annotations
