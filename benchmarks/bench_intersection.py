@@ -10,23 +10,43 @@
 2. The broad phase: ``IntersectionIndex.query`` on scenes of 10, 100 and 1000
    boxes at constant density, against brute force (``intersect`` with every
    solid), and ``collisions()`` against all pairs.
+3. Exact convex clipping and intersection (``ConvexPolyhedron.clip`` and
+   ``.intersect``, vectorised) against the per-face loop they replaced, kept as
+   the reference in tests/geometry/test_convex_clip_equivalence.py, on the
+   same inputs in the same process: the piece pairs the thesis's IV.8 grasp
+   computation intersects (``legal_grasps`` on examples/piston/rod-onto-pin.lama,
+   ROD_INSERTION), fine cylinders (within 1 um of the circle, as the collision
+   pieces are) crossing at random, and ``legal_grasps`` itself with the
+   reference swapped in.  The answers are checked equal.
 
-Seeded; about half a minute.
+Seeded; about a minute.
 """
 
 from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import coal
 import numpy as np
 
+from lama.constraints.placement import build_world
+from lama.geometry.convex import ConvexPolyhedron
 from lama.geometry.frame import Frame
-from lama.geometry.primitives import Cuboid
+from lama.geometry.primitives import Cuboid, Cylinder
 from lama.cli import example_path
+from lama.grasp.operation import legal_grasps
 from lama.read.model import load
 from lama.spatial.intersection import IntersectionIndex, Solid, intersect
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.geometry.test_convex_clip_equivalence import (  # noqa: E402  (the reference loop)
+    assert_same,
+    reference_clip,
+    reference_intersect,
+)
+from tests.grasp._helpers import ROD_INSERTION  # noqa: E402
 
 def rotation(rng) -> np.ndarray:
     q, r = np.linalg.qr(rng.normal(size=(3, 3)))
@@ -154,11 +174,101 @@ def broad_bench(out) -> None:
         )
 
 
+def iv8_world():
+    model = load(example_path("piston", "rod-onto-pin.lama"))
+    return build_world(model.cell, dict(model.parts))[0]
+
+
+def iv8_pairs() -> list[tuple[ConvexPolyhedron, ConvexPolyhedron]]:
+    """The (solid, solid) pairs one IV.8 ``legal_grasps`` intersects."""
+    pairs = []
+    own = ConvexPolyhedron.intersect
+
+    def recording(a, b):
+        pairs.append((a, b))
+        return own(a, b)
+
+    ConvexPolyhedron.intersect = recording
+    try:
+        legal_grasps(iv8_world(), ROD_INSERTION)
+    finally:
+        ConvexPolyhedron.intersect = own
+    return pairs
+
+
+def fine_cylinder_pairs(rng, n=12) -> list[tuple[ConvexPolyhedron, ConvexPolyhedron]]:
+    out = []
+    while len(out) < n:
+        r = rng.uniform(0.003, 0.0127, 2)  # 1/8 to 1/2 in: 128 to 256 sides
+        a = Cylinder(r[0], 0.05).fine_polyhedron().transformed(Frame(rotation(rng), np.zeros(3)))
+        b = Cylinder(r[1], 0.05).fine_polyhedron().transformed(Frame(rotation(rng), rng.uniform(-0.005, 0.005, 3)))
+        if not reference_intersect(a, b).is_empty:
+            out.append((a, b))
+    return out
+
+
+def best_time(fn, items, repeat=5) -> float:
+    """Seconds for ``fn(*item)`` over all ``items``, best of ``repeat``."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for it in items:
+            fn(*it)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def clip_bench(out) -> None:
+    rng = np.random.default_rng(3)
+    pairs = iv8_pairs()
+    fine = fine_cylinder_pairs(rng)
+    out.append("")
+    out.append("3. exact convex clip and intersect: vectorised against the reference loop (same inputs, same answers)")
+    out.append(f"   {'inputs':<40}{'calls':>7}{'reference ms':>14}{'lama ms':>10}{'speed-up':>10}")
+
+    def row(label, ours, ref, items):
+        for it in items:  # the answers agree
+            assert_same(ours(*it), ref(*it), *[x for x in it if isinstance(x, ConvexPolyhedron)])
+        t_ref, t_ours = best_time(ref, items), best_time(ours, items)
+        out.append(f"   {label:<40}{len(items):>7}{t_ref * 1e3:>14.1f}{t_ours * 1e3:>10.1f}{t_ref / t_ours:>9.1f}x")
+
+    row("intersect: IV.8 grasp's piece pairs", ConvexPolyhedron.intersect, reference_intersect, pairs)
+    row("intersect: fine cylinders crossing", ConvexPolyhedron.intersect, reference_intersect, fine)
+    # Each IV.8 piece (the smaller of its pair) cut by planes through its centre.
+    cuts = []
+    for a, b in pairs:
+        p = a if len(a.vertices) <= len(b.vertices) else b
+        for _ in range(4):
+            n = rng.normal(size=3)
+            n /= np.linalg.norm(n)
+            cuts.append((p, n, float(n @ p.vertices.mean(axis=0))))
+    row("clip: IV.8 pieces through their centres", ConvexPolyhedron.clip, reference_clip, cuts)
+    # The whole grasp computation, with the reference loop swapped in.
+    own_clip, own_intersect = ConvexPolyhedron.clip, ConvexPolyhedron.intersect
+    times, answers = {}, {}
+    for label in ("reference", "lama") * 3:
+        if label == "reference":
+            ConvexPolyhedron.clip, ConvexPolyhedron.intersect = reference_clip, reference_intersect
+        try:
+            world = iv8_world()
+            t0 = time.perf_counter()
+            answers[label] = repr(legal_grasps(world, ROD_INSERTION))
+            times[label] = min(times.get(label, float("inf")), time.perf_counter() - t0)
+        finally:
+            ConvexPolyhedron.clip, ConvexPolyhedron.intersect = own_clip, own_intersect
+    assert answers["reference"] == answers["lama"]
+    out.append(
+        f"   {'legal_grasps, IV.8 (ROD_INSERTION)':<40}{1:>7}{times['reference'] * 1e3:>14.1f}"
+        f"{times['lama'] * 1e3:>10.1f}{times['reference'] / times['lama']:>9.1f}x"
+    )
+
+
 def main() -> int:
     out: list[str] = []
     t0 = time.perf_counter()
     pairs_bench(out)
     broad_bench(out)
+    clip_bench(out)
     out.append("")
     out.append(f"total {time.perf_counter() - t0:.1f} s; Python {sys.version.split()[0]}, coal {coal.__version__}")
     print("\n".join(out))
