@@ -59,14 +59,17 @@ def post_world():
     return world
 
 
-@pytest.fixture(scope="module")
-def pin_on_table():
-    text = ("(UNITS INCH)(OBJECT (TYPE CYL) (RADIUS 0.0805) (LENGTH 0.55) (NAME PIN-BODY))"
-            "(PART PIN PIN-BODY (MATERIAL STEEL))(MANIPULATOR LITTLE-ROBOT)(TABLE (X 12) (Y 12))"
-            "(PLACE PIN (AT 0.01 0 0.0805) (ANGLES (DEGREES 90) 0 0))")
+def _cell(text: str):
     model = loads(text)
     world, _ = build_world(model.cell, dict(model.parts))
     return world
+
+
+@pytest.fixture(scope="module")
+def pin_on_table():
+    return _cell("(UNITS INCH)(OBJECT (TYPE CYL) (RADIUS 0.0805) (LENGTH 0.55) (NAME PIN-BODY))"
+                 "(PART PIN PIN-BODY (MATERIAL STEEL))(MANIPULATOR LITTLE-ROBOT)(TABLE (X 12) (Y 12))"
+                 "(PLACE PIN (AT 0.01 0 0.0805) (ANGLES (DEGREES 90) 0 0))")
 
 
 def tip(backend) -> np.ndarray:
@@ -223,12 +226,9 @@ def test_closing_the_grip_on_a_part_measures_its_width(pin_on_table):
 
 @pytest.fixture(scope="module")
 def block_on_table():
-    text = ("(UNITS INCH)(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))(PART BLOCK BLOCK-BODY)"
-            "(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001))(TABLE (X 12) (Y 12))"
-            "(PLACE BLOCK (AT 0 0 0.4))")
-    model = loads(text)
-    world, _ = build_world(model.cell, dict(model.parts))
-    return world
+    return _cell("(UNITS INCH)(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))(PART BLOCK BLOCK-BODY)"
+                 "(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001))(TABLE (X 12) (Y 12))"
+                 "(PLACE BLOCK (AT 0 0 0.4))")
 
 
 def test_a_part_gripped_on_its_support_comes_to_rest_reading_minus_its_weight(block_on_table):
