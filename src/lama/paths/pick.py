@@ -27,6 +27,12 @@ same ranges; every grasp set given up keeps the planner's evidence
 (:class:`Rejected`).  When none is left, :class:`NoPickAndPlace` carries all of
 it.
 
+Each leg is planned first against the interaction volumes of the cell's
+uncertain parts (IV.2: "the volumes used for detecting contacts are ... the
+interaction volume"), else against the nominal cell with the contacts that
+cannot always be avoided listed (:class:`LegPlan`).  A part already in the hand
+is not picked up: :func:`held_grip` gives the grip the cell holds it by.
+
 The approach starts where the cell's MANIPULATOR START puts the hand, else
 above the table's centre at :data:`~lama.paths.tolerances.DEFAULT_START_HEIGHT`
 (the backends' start, :mod:`lama.sim.protocol`), capped by the reach.
