@@ -180,7 +180,7 @@ def _physics_promises() -> Promises:
         # hand by as much (the true penetration, micrometres, is test_physics's).
         inside=ACCURACY + RESOLUTION,
         # G has no offset: the encoder rounds by RESOLUTION/2, and the pads sink
-        # into the part they squeeze (their compliant skin, PAD_SOLIMP: 1.7 um
+        # into the part they squeeze (their compliant skin, mjcf.GRIP_SOLIMP: 1.7 um
         # each at 5 N on the 51 g BLOCK at rest, seeds 0-9): 5 um a pad.
         grip=RESOLUTION / 2 + 2 * 5e-6,
         # A rise is two readings (RESOLUTION/2 each); the guarded stop it is

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from lama.geometry.convex import prism
+from lama.geometry.convex import box_polyhedron
 from lama.geometry.frame import Frame, rot_axis
 from lama.spatial.interaction import (
     UncertainLink,
@@ -30,10 +30,7 @@ REL = 1e-12
 SETTINGS = settings(max_examples=50, deadline=None)
 
 
-def box(lo, hi):
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    rect = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
-    return prism(rect, lo[2], hi[2])
+box = box_polyhedron
 
 
 def in_one_piece(pieces, points) -> bool:

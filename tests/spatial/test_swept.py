@@ -11,7 +11,7 @@ import pytest
 from hypothesis import assume, given, settings, strategies as st
 from scipy.spatial import ConvexHull
 
-from lama.geometry.convex import EMPTY, prism, union_volume
+from lama.geometry.convex import EMPTY, box_polyhedron, union_volume
 from lama.geometry.frame import Frame, rot_axis
 from lama.spatial.swept import (
     AnnularSection,
@@ -42,10 +42,7 @@ SETTINGS = settings(max_examples=50, deadline=None)
 # --- helpers --------------------------------------------------------------------
 
 
-def box(lo, hi):
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    rect = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
-    return prism(rect, lo[2], hi[2])
+box = box_polyhedron
 
 
 def tol_for(*arrays) -> float:

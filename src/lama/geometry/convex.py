@@ -442,6 +442,14 @@ def prism(polygon: np.ndarray, z0: float, z1: float) -> ConvexPolyhedron:
     return ConvexPolyhedron(verts, tuple(faces), np.array(planes))
 
 
+def box_polyhedron(lo, hi) -> ConvexPolyhedron:
+    """The axis-aligned box from corner ``lo`` to corner ``hi`` (each of x, y, z)."""
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    rect = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+    return prism(rect, lo[2], hi[2])
+
+
 def intersection_all(solids: Sequence[ConvexPolyhedron]) -> ConvexPolyhedron:
     """The common part of every solid in ``solids`` (EMPTY for none in common)."""
     if not solids:
@@ -486,6 +494,7 @@ def csg_volume(positives: Sequence[ConvexPolyhedron], negatives: Sequence[Convex
 __all__ = [
     "EMPTY",
     "ConvexPolyhedron",
+    "box_polyhedron",
     "csg_volume",
     "intersection_all",
     "prism",

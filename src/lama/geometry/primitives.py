@@ -28,7 +28,7 @@ from typing import Union
 
 import numpy as np
 
-from lama.geometry.convex import ConvexPolyhedron, prism
+from lama.geometry.convex import ConvexPolyhedron, box_polyhedron, prism
 from lama.geometry.frame import Frame, rot_x, rot_y
 from lama.tolerances import CYLINDER_SAGITTA
 
@@ -149,9 +149,7 @@ class Cuboid:
 
     @cached_property
     def polyhedron(self) -> ConvexPolyhedron:
-        hx, hy, hz = self.half
-        square = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-        return prism(square, -hz, hz)
+        return box_polyhedron(-self.half, self.half)
 
     def fine_polyhedron(self, sagitta: float = CYLINDER_SAGITTA) -> ConvexPolyhedron:
         """The solid for collision and physics: a cuboid is exact already."""

@@ -37,13 +37,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lama.geometry.convex import ConvexPolyhedron
+from lama.geometry.convex import ConvexPolyhedron, box_polyhedron
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame
 from lama.grasp.choose import centre_of_mass, score_point
 from lama.grasp.gsets import GraspSet, tailor
 from lama.grasp.operation import Operation, stages, still_accessible
-from lama.grasp.prune import GraspOptions, GraspScene, box_solid, grip_error, opening_for
+from lama.grasp.prune import GraspOptions, GraspScene, grip_error, opening_for
 from lama.grasp.tolerances import AREA_TIE_RATIO, DISTANCE_TIE_STEP, MOUTH_DEPTH
 from lama.spatial.intersection import Solid, distance, intersect
 from lama.spatial.swept import Motion, sweep_all
@@ -127,7 +127,7 @@ class HandTester:
         fx, fy, fz = self.manipulator.finger
         g2 = self.opening / 2.0
         inner = g2 - self.clearance - self.slack - MOUTH_DEPTH
-        return (box_solid((inner, -fy / 2, 0.0), (g2 + fx, fy / 2, fz)), box_solid((-g2 - fx, -fy / 2, 0.0), (-inner, fy / 2, fz)))
+        return (box_polyhedron((inner, -fy / 2, 0.0), (g2 + fx, fy / 2, fz)), box_polyhedron((-g2 - fx, -fy / 2, 0.0), (-inner, fy / 2, fz)))
 
     def _mouth_solids(self) -> tuple[tuple[str, ConvexPolyhedron], ...]:
         part = self.world.placed(self.gset.part).part

@@ -124,7 +124,7 @@ from typing import Iterable, Sequence
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from lama.geometry.convex import ConvexPolyhedron, prism
+from lama.geometry.convex import ConvexPolyhedron, box_polyhedron
 from lama.geometry.frame import Frame
 from lama.grasp.gsets import GraspKind, GraspSet, rotates_about_z_only
 from lama.geometry.decompose import decompose
@@ -402,13 +402,6 @@ def grip_error(gset: GraspSet, world: World, part_pose: Frame | None = None) -> 
 # --- the hand's volumes swept over a grasp set's range ---------------------------------
 
 
-def box_solid(lo, hi) -> ConvexPolyhedron:
-    lo = np.asarray(lo, dtype=float)
-    hi = np.asarray(hi, dtype=float)
-    rect = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
-    return prism(rect, lo[2], hi[2])
-
-
 def _turned(piece: ConvexPolyhedron, a0: float, a1: float) -> tuple[ConvexPolyhedron, ...]:
     return rotation_cover(piece, (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), a0, a1)
 
@@ -423,27 +416,27 @@ def swept_volumes(gset: GraspSet, hand: HandGeometry, region: Box) -> dict[str, 
     k = gset.kind
     if k is GraspKind.LGSET:
         return {
-            FINGER_1: (box_solid((p0 - fy / 2, q0, -g2 - fx), (p1 + fy / 2, q1 + fz, -g2)),),
-            FINGER_2: (box_solid((p0 - fy / 2, q0, g2), (p1 + fy / 2, q1 + fz, g2 + fx)),),
-            WRIST: (box_solid((p0 - wy / 2, q0 + fz, -wx / 2), (p1 + wy / 2, q1 + fz + wz, wx / 2)),),
+            FINGER_1: (box_polyhedron((p0 - fy / 2, q0, -g2 - fx), (p1 + fy / 2, q1 + fz, -g2)),),
+            FINGER_2: (box_polyhedron((p0 - fy / 2, q0, g2), (p1 + fy / 2, q1 + fz, g2 + fx)),),
+            WRIST: (box_polyhedron((p0 - wy / 2, q0 + fz, -wx / 2), (p1 + wy / 2, q1 + fz + wz, wx / 2)),),
         }
     if k is GraspKind.PGSET1:  # (theta, z)
         return {
-            FINGER_1: _turned(box_solid((-g2 - fx, -fy / 2, q0), (-g2, fy / 2, q1 + fz)), p0, p1),
-            FINGER_2: _turned(box_solid((g2, -fy / 2, q0), (g2 + fx, fy / 2, q1 + fz)), p0, p1),
-            WRIST: _turned(box_solid((-wx / 2, -wy / 2, q0 + fz), (wx / 2, wy / 2, q1 + fz + wz)), p0, p1),
+            FINGER_1: _turned(box_polyhedron((-g2 - fx, -fy / 2, q0), (-g2, fy / 2, q1 + fz)), p0, p1),
+            FINGER_2: _turned(box_polyhedron((g2, -fy / 2, q0), (g2 + fx, fy / 2, q1 + fz)), p0, p1),
+            WRIST: _turned(box_polyhedron((-wx / 2, -wy / 2, q0 + fz), (wx / 2, wy / 2, q1 + fz + wz)), p0, p1),
         }
     if k is GraspKind.PGSET2:  # (r, theta): radial along x at theta 0, the axis z
         return {
-            FINGER_1: _turned(box_solid((p0, -fy / 2, -g2 - fx), (p1 + fz, fy / 2, -g2)), q0, q1),
-            FINGER_2: _turned(box_solid((p0, -fy / 2, g2), (p1 + fz, fy / 2, g2 + fx)), q0, q1),
-            WRIST: _turned(box_solid((p0 + fz, -wy / 2, -wx / 2), (p1 + fz + wz, wy / 2, wx / 2)), q0, q1),
+            FINGER_1: _turned(box_polyhedron((p0, -fy / 2, -g2 - fx), (p1 + fz, fy / 2, -g2)), q0, q1),
+            FINGER_2: _turned(box_polyhedron((p0, -fy / 2, g2), (p1 + fz, fy / 2, g2 + fx)), q0, q1),
+            WRIST: _turned(box_polyhedron((p0 + fz, -wy / 2, -wx / 2), (p1 + fz + wz, wy / 2, wx / 2)), q0, q1),
         }
     d0 = gset.tip_depth  # PGSET[3], (theta, z): approach along x at theta 0, squeeze along y
     return {
-        FINGER_1: _turned(box_solid((d0, -g2 - fx, q0 - fy / 2), (d0 + fz, -g2, q1 + fy / 2)), p0, p1),
-        FINGER_2: _turned(box_solid((d0, g2, q0 - fy / 2), (d0 + fz, g2 + fx, q1 + fy / 2)), p0, p1),
-        WRIST: _turned(box_solid((d0 + fz, -wx / 2, q0 - wy / 2), (d0 + fz + wz, wx / 2, q1 + wy / 2)), p0, p1),
+        FINGER_1: _turned(box_polyhedron((d0, -g2 - fx, q0 - fy / 2), (d0 + fz, -g2, q1 + fy / 2)), p0, p1),
+        FINGER_2: _turned(box_polyhedron((d0, g2, q0 - fy / 2), (d0 + fz, g2 + fx, q1 + fy / 2)), p0, p1),
+        WRIST: _turned(box_polyhedron((d0 + fz, -wx / 2, q0 - wy / 2), (d0 + fz + wz, wx / 2, q1 + wy / 2)), p0, p1),
     }
 
 

@@ -93,7 +93,7 @@ grasp); a part touching both fingers while the grip squeezes is held.  Three
 grasp models (:attr:`PhysicsOptions.grasp`):
 
 - ``"friction"`` (the default): the part is held by the fingers' friction only
-  (mu 0.8 and :data:`PAD_SOLIMP` on the pads, 15 N; PHYSICS.md: that held a
+  (mu 0.8 and :data:`lama.sim.mjcf.GRIP_SOLIMP` on the pads, 15 N; PHYSICS.md: that held a
   pin through Inoue's insertion, 20/20 assembled).  It can slip, turn and creep in
   the grip as the contact physics says (the Little Robot's fingers are 0.1 in
   wide: a pin gripped across them turns under a wedging moment); it is the
@@ -137,7 +137,7 @@ and +190 urad, 19 um in x and 14 um in z; the wrist read XFORCE -7.9 to 1.2 N
 and ZFORCE 0 to -6.8 N, past DETECT-CONTACT's 1.11 N on 132 of the 300 ticks;
 a guarded lift stopped on its first tick).  Fingertips sliding on the table
 under a 2 N press lost contact on one tick in six (ZFORCE's standard
-deviation 0.9 N).  :data:`PAD_SOLIMP` gives the pads a compliant skin instead:
+deviation 0.9 N).  :data:`lama.sim.mjcf.GRIP_SOLIMP` gives the pads a compliant skin instead:
 their impedance rises from 0.9 at first touch to 0.9999 at 2 um (MuJoCo's
 solimp ramp), so a heavy part sinks a micrometre or two into them and its load
 spreads over their faces (the same run: the block still within 0.4 um, its
@@ -292,11 +292,6 @@ REGRIP_TICKS = 50
 #: squeeze axis, as a fraction of the jaws' smaller side.
 CLAMP_TORSION_FRACTION = 0.25
 
-#: The impedance (solimp dmin, dmax, width) of the pads, the fingers' and the
-#: vise jaws' contacts (:data:`lama.sim.mjcf.GRIP_SOLIMP`): a pad stiffens from
-#: 0.9 at first touch to 0.9999 at 2 um of penetration, a compliant skin on a
-#: hard pad (module notes, "The pads").
-PAD_SOLIMP = mjcf.GRIP_SOLIMP
 
 _TRANSLATIONS = ("X", "Y", "Z")
 _ROTATIONS = ("R", "VRY")
@@ -1458,7 +1453,6 @@ __all__ = [
     "CONTROL_PERIOD",
     "GRIP_FORCE",
     "MAX_MOTION_TIME",
-    "PAD_SOLIMP",
     "PenetrationReport",
     "PhysicsBackend",
     "PhysicsOptions",

@@ -55,7 +55,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError
 from scipy.spatial.transform import Rotation
 
-from lama.geometry.convex import EMPTY, ConvexPolyhedron, prism
+from lama.geometry.convex import EMPTY, ConvexPolyhedron, box_polyhedron
 from lama.geometry.frame import Frame, rot_axis
 from lama.tolerances import DIRECTION_EPS, LENGTH_EPS, PIECE_VOLUME_EPS, SWEEP_ARC_MAX
 
@@ -244,8 +244,7 @@ class FramedBox:
         hi = np.asarray(high, dtype=float)
         if lo.shape != (3,) or hi.shape != (3,) or not np.all(hi > lo):
             raise ValueError(f"expected low < high on every axis, got low {lo} and high {hi}")
-        rect = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
-        solid = prism(rect, lo[2], hi[2]).transformed(frame)
+        solid = box_polyhedron(lo, hi).transformed(frame)
         return cls(frame, tuple(float(v) for v in lo), tuple(float(v) for v in hi), solid)
 
     def size(self) -> np.ndarray:
