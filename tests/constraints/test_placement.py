@@ -19,27 +19,12 @@ from lama.geometry.frame import Frame, rot_z
 from lama.read import load, loads
 from lama.spatial.world import INCH
 from lama.tolerances import OVERLAP_EPS
+from tests._shared import coal_convex
 
 
 def world_of(path):
     model = load(path)
     return model, *build_world(model.cell, dict(model.parts))
-
-
-def coal_convex(poly):
-    """A convex polyhedron as a raw coal.Convex (its own faces, fanned)."""
-    points = coal.StdVec_Vec3s()
-    points.extend(list(np.ascontiguousarray(poly.vertices, dtype=float)))
-    tris = coal.StdVec_Triangle()
-    for f in poly.faces:  # a zig-zag strip: coal limits a vertex's neighbours
-        left, right = 0, len(f) - 1
-        while right - left >= 2:
-            tris.append(coal.Triangle(f[left], f[left + 1], f[right]))
-            left += 1
-            if right - left >= 2:
-                tris.append(coal.Triangle(f[left], f[right - 1], f[right]))
-                right -= 1
-    return coal.Convex(points, tris)
 
 
 def raw_collisions(world):

@@ -13,15 +13,11 @@ from lama.constraints.placement import build_world
 from lama.geometry.frame import Frame
 from lama.geometry.primitives import Cuboid
 from lama.grasp.operation import Operation, Reaction
-from lama.read.model import load, loads
+from lama.read.model import load
+from tests._shared import world_from  # noqa: F401  (the grasp tests' cells)
 
 IN = 0.0254
 EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "lama" / "examples"
-
-
-def world_from(text: str):
-    model = loads(text)
-    return build_world(model.cell, dict(model.parts))[0]
 
 
 @lru_cache(maxsize=None)

@@ -15,11 +15,10 @@ import coal
 import numpy as np
 
 from lama.cli import example_path
-from lama.constraints.placement import build_world
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_z
-from lama.read import loads
 from lama.tolerances import OVERLAP_EPS
+from tests._shared import coal_convex, world_from
 
 INCH = 0.0254
 
@@ -55,24 +54,8 @@ BLOCK_CELL = """
 
 
 def world_of(text: str, where: str = "piston"):
-    model = loads(text, file=str(example_path(where, "test-cell.lama")))
-    world, _ = build_world(model.cell, dict(model.parts))
-    return world
-
-
-def coal_convex(poly):
-    points = coal.StdVec_Vec3s()
-    points.extend(list(np.ascontiguousarray(poly.vertices, dtype=float)))
-    tris = coal.StdVec_Triangle()
-    for f in poly.faces:
-        left, right = 0, len(f) - 1
-        while right - left >= 2:
-            tris.append(coal.Triangle(f[left], f[left + 1], f[right]))
-            left += 1
-            if right - left >= 2:
-                tris.append(coal.Triangle(f[left], f[right - 1], f[right]))
-                right -= 1
-    return coal.Convex(points, tris)
+    """A cell's world from text, INCLUDEs resolved in ``examples/where``."""
+    return world_from(text, file=str(example_path(where, "test-cell.lama")))
 
 
 class RawChecker:

@@ -32,6 +32,7 @@ from lama.sim.physics import (  # noqa: E402
     polytope_depth,
 )
 from lama.sim.protocol import AxisMotion, ForceTest, ManipulatorBackend, MotionCommand, MotionRejected, Termination  # noqa: E402
+from tests._shared import world_from
 
 INCH = 0.0254
 CELL = Path(__file__).resolve().parents[2] / "src" / "lama" / "examples" / "inoue" / "cell.lama"
@@ -59,15 +60,9 @@ def post_world():
     return world
 
 
-def _cell(text: str):
-    model = loads(text)
-    world, _ = build_world(model.cell, dict(model.parts))
-    return world
-
-
 @pytest.fixture(scope="module")
 def pin_on_table():
-    return _cell("(UNITS INCH)(OBJECT (TYPE CYL) (RADIUS 0.0805) (LENGTH 0.55) (NAME PIN-BODY))"
+    return world_from("(UNITS INCH)(OBJECT (TYPE CYL) (RADIUS 0.0805) (LENGTH 0.55) (NAME PIN-BODY))"
                  "(PART PIN PIN-BODY (MATERIAL STEEL))(MANIPULATOR LITTLE-ROBOT)(TABLE (X 12) (Y 12))"
                  "(PLACE PIN (AT 0.01 0 0.0805) (ANGLES (DEGREES 90) 0 0))")
 
@@ -226,7 +221,7 @@ def test_closing_the_grip_on_a_part_measures_its_width(pin_on_table):
 
 @pytest.fixture(scope="module")
 def block_on_table():
-    return _cell("(UNITS INCH)(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))(PART BLOCK BLOCK-BODY)"
+    return world_from("(UNITS INCH)(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))(PART BLOCK BLOCK-BODY)"
                  "(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001))(TABLE (X 12) (Y 12))"
                  "(PLACE BLOCK (AT 0 0 0.4))")
 
