@@ -36,7 +36,7 @@ def test_the_rod_is_carried_over_the_vise_in_the_piston_cell(piston):
     assert json.loads(json.dumps(doc)) == doc
     assert doc["ok"] is True and doc["grip"]["given"] is False
     # The grasp is the one chosen for the move (IV.1.3 (1)-(4)), and the hand came down onto it.
-    assert doc["grasp"]["kind"] == "LGSET" and doc["grasp"]["grasp_set"].startswith("BAR LGSET")
+    assert doc["grasp"]["type"] == "LGSET" and doc["grasp"]["grasp_set"].startswith("BAR LGSET")
     assert doc["approach"]["waypoints"][-1] == pytest.approx(doc["path"]["waypoints"][0])
     assert doc["approach"]["waypoints"][0] == pytest.approx({"x": 0.0, "y": 0.0, "z": 6.0, "r": 0.0})
     # the fingers stand open by the accuracy: coming down, they need not touch the rod

@@ -83,7 +83,9 @@ def _set_doc(result: GraspSetResult, k: float, unit: str) -> dict:
     }
 
 
-def _choice_doc(choice: GraspChoice, k: float) -> dict:
+def choice_doc(choice: GraspChoice, k: float) -> dict:
+    """The chosen grasp as a JSON-ready dict, lengths times ``k`` (the unit's
+    scale: 1 / metres per unit), angles in radians."""
     c = choice.chosen
     g = choice.gset
     scale = _scales(choice.result, k)
@@ -178,7 +180,7 @@ def grasp_report(world: World, part_name: str, unit: str, options: GraspOptions 
         "uncertainty": uncertainty,
         "interaction_volumes": list(grasps.interaction_volumes),
         "grasp_sets": [_set_doc(r, k, unit) for r in grasps.results],
-        "chosen": None if choice is None else _choice_doc(choice, k),
+        "chosen": None if choice is None else choice_doc(choice, k),
         "ranking": [] if choice is None else [
             {"grasp_set": c.name, "preference": c.preference, "robust": c.robust, "legal_area": c.area * k * k,
              "area_bucket": c.area_bucket, "distance": c.distance * k, "slip_torque_Nm": c.slip_torque}
@@ -189,4 +191,4 @@ def grasp_report(world: World, part_name: str, unit: str, options: GraspOptions 
     return doc, _text(doc)
 
 
-__all__ = ["grasp_report"]
+__all__ = ["choice_doc", "grasp_report"]

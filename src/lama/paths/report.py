@@ -25,6 +25,7 @@ from lama.geometry.frame import Frame
 from lama.paths.approach import ApproachContacts, approach_contacts
 from lama.paths.errors import OutOfReach, PathPlanningError
 from lama.grasp import GraspOptions, Operation
+from lama.grasp.report import choice_doc
 from lama.paths.grip import Grip
 from lama.paths.pick import LegPlan, PickAndPlace, held_grip, plan_pick_and_place
 from lama.paths.path import HandPose
@@ -77,11 +78,10 @@ def _contacts_text(contacts: ApproachContacts, k: float, u: str) -> list[str]:
 
 
 def _grasp_doc(pick: PickAndPlace, k: float) -> dict:
-    c = pick.choice
-    hand = HandPose.of(c.initial_hand_frame)
-    return {"grasp_set": c.chosen.name, "kind": c.chosen.label, "parameters": list(c.chosen.params),
-            "opening": c.opening * k, "hand": _pose_dict(hand, k),
-            "rejected": [r.to_dict() for r in pick.rejected]}
+    """The chosen grasp as ``lama grasp`` reports it, with the grasp sets given up."""
+    doc = choice_doc(pick.choice, k)
+    doc["rejected"] = [r.to_dict() for r in pick.rejected]
+    return doc
 
 
 def _path_lines(planned: PlannedPath, k: float, u: str) -> list[str]:
