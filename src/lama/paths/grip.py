@@ -23,7 +23,7 @@ import numpy as np
 from lama.errors import LamaModelError
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame
-from lama.paths.errors import PathPlanningError
+from lama.paths.errors import OutOfReach, PathPlanningError
 from lama.paths.path import HandPose
 from lama.paths.tolerances import GRIP_HEIGHT_FRACTION, POSE_EPS
 from lama.tolerances import DIRECTION_EPS
@@ -61,6 +61,15 @@ class Grip:
     def hand_pose(self, part_pose: Frame) -> HandPose:
         """The hand pose for ``part_pose``; ValueError if the hand would have to tilt."""
         return HandPose.of(self.hand_frame(part_pose))
+
+    def goal_pose(self, part_pose: Frame) -> HandPose:
+        """The hand pose that puts the part at ``part_pose``, as a planning goal:
+        :class:`OutOfReach` if the hand would have to tilt (the Little Robot
+        turns about z only)."""
+        try:
+            return self.hand_pose(part_pose)
+        except ValueError as e:
+            raise OutOfReach(f"the goal needs the hand to tilt: {e}", None, ("rotation about a horizontal axis",)) from None
 
 
 def simple_top_grip(world: World, part: str) -> Grip:

@@ -45,7 +45,7 @@ from dataclasses import dataclass, replace
 from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.grasp import GraspChoice, GraspOptions, NoLegalGrasp, Operation, OperationGrasps, choose, legal_grasps
-from lama.paths.errors import OutOfReach, PathPlanningError
+from lama.paths.errors import PathPlanningError
 from lama.paths.grip import Grip
 from lama.paths.path import HandPose, Reach
 from lama.paths.planner import PathOptions, PathPlanner, PlannedPath
@@ -241,10 +241,7 @@ def plan_transfer(world: World, choice: GraspChoice, options: PathOptions | None
     op = choice.grasps.operation
     grip = grip_of(choice)
     grasp = HandPose.of(choice.initial_hand_frame)
-    try:
-        goal = grip.hand_pose(op.poses[0]) if op.poses else grasp
-    except ValueError as e:
-        raise OutOfReach(f"the goal needs the hand to tilt: {e}", None, ("rotation about a horizontal axis",)) from None
+    goal = grip.goal_pose(op.poses[0]) if op.poses else grasp
     held = world if world.parts[op.part].holder == HAND else world.attach(op.part, HAND)
     return plan_leg(held, grasp, goal, grip.opening, options)
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.paths.approach import ApproachContacts, approach_contacts
-from lama.paths.errors import OutOfReach, PathPlanningError
+from lama.paths.errors import PathPlanningError
 from lama.grasp import GraspOptions, Operation
 from lama.grasp.report import choice_doc
 from lama.paths.grip import Grip
@@ -146,10 +146,7 @@ def path_report(world: World, part_name: str, goal_pose: Frame, unit: str = "INC
         else:
             g = grip
             start = g.hand_pose(placed.pose)
-            try:
-                goal = g.hand_pose(goal_pose)
-            except ValueError as e:
-                raise OutOfReach(f"the goal needs the hand to tilt: {e}", None, ("rotation about a horizontal axis",)) from None
+            goal = g.goal_pose(goal_pose)
             held = world if placed.holder == HAND else world.attach(part_name, HAND)
             scene = PathScene.of(held, start, g.opening)
             planned = PathPlanner(scene, options).plan(start, goal)
