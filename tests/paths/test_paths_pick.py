@@ -187,16 +187,11 @@ def _random_cell(rng) -> tuple[str, Frame]:
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_pick_and_place_among_random_boxes_is_clear_or_says_why(seed):
+def test_pick_and_place_among_random_boxes_is_clear_on_raw_coal(seed):
     text, goal = _random_cell(np.random.default_rng(seed))
     world = world_of(text)
-    op = Operation("BLOCK", (goal,))
-    try:
-        pick = plan_pick_and_place(world, op)
-    except (NoPickAndPlace, PartPoseInCollision) as e:
-        assert e.evidence() and (e.blocking or getattr(e, "grasp", None) is not None)
-        json.dumps(e.evidence())
-        return
+    # every one of these cells leaves the block a grasp the hand can reach and carry
+    pick = plan_pick_and_place(world, Operation("BLOCK", (goal,)))
     a = pick.approach.path
     raw = RawChecker(world, a.start.as_tuple(), (), a.opening)
     assert raw.overlaps_along(as_tuples(a), step=0.02 * INCH) == []
