@@ -20,16 +20,20 @@ class Dimension(Enum):
     NUMBER = "number"
 
 
+#: Metres per inch: the thesis's unit, defined once (every module that needs an
+#: inch imports this).
+INCH = 0.0254
+
 #: Metres per unit of length.
-LENGTH_UNITS: dict[str, float] = {"INCH": 0.0254, "MM": 0.001, "M": 1.0, "CM": 0.01}
+LENGTH_UNITS: dict[str, float] = {"INCH": INCH, "MM": 0.001, "M": 1.0, "CM": 0.01}
 
 #: Length-unit symbols a file may name in (UNITS ...).
 FILE_UNITS = ("INCH", "MM", "M")
 
 #: Wrapper symbol -> (dimension, SI factor).  Singular and plural both accepted.
 WRAPPERS: dict[str, tuple[Dimension, float]] = {
-    "INCH": (Dimension.LENGTH, 0.0254),
-    "INCHES": (Dimension.LENGTH, 0.0254),
+    "INCH": (Dimension.LENGTH, INCH),
+    "INCHES": (Dimension.LENGTH, INCH),
     "MM": (Dimension.LENGTH, 0.001),
     "CM": (Dimension.LENGTH, 0.01),
     "M": (Dimension.LENGTH, 1.0),

@@ -764,8 +764,8 @@ class KinematicBackend(ManipulatorViews):
                         d = min(max(q + d, lo), hi) - q
                     else:
                         raise MotionRejected(
-                            f"expected {m.axis} to stay within {lo:.6g}..{hi:.6g}, found a target of {q + d:.6g}", m.axis
-                        )
+                            f"expected {m.axis} to stay within {lo:.6g}..{hi:.6g}, found a target of {q + d:.6g}", m.axis,
+                            limits=(lo, hi), target=q + d)
             targets[m.axis] = d
             if m.guard is not None:
                 guards.append(m.guard)

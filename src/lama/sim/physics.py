@@ -1299,7 +1299,8 @@ class PhysicsBackend(ManipulatorViews):
                         goal = min(max(goal, lo), hi)
                     else:
                         raise MotionRejected(
-                            f"expected {axis} to stay within {lo:.6g}..{hi:.6g}, found a target of {goal:.6g}", axis)
+                            f"expected {axis} to stay within {lo:.6g}..{hi:.6g}, found a target of {goal:.6g}", axis,
+                            limits=(lo, hi), target=goal)
                 res = self._resolution(axis)
                 goal = round(goal / res) * res if res > 0 else goal
                 goal = min(max(goal, lo), hi)

@@ -308,12 +308,19 @@ class MotionResult:
 
 class MotionRejected(LamaError):
     """The backend refuses a command before moving anything (a target beyond an
-    axis's reach, a combination it cannot model); ``axis`` names the axis at fault."""
+    axis's reach, a combination it cannot model); ``axis`` names the axis at fault.
 
-    def __init__(self, message: str, axis: str | None = None):
+    A target beyond an axis's range also carries the numbers, in SI:
+    ``limits`` (least, greatest) and ``target``, so that the interpreter can
+    say them in the program's own unit (LANGUAGE.md 2)."""
+
+    def __init__(self, message: str, axis: str | None = None, limits: tuple[float, float] | None = None,
+                 target: float | None = None):
         super().__init__(message)
         self.message = message
         self.axis = axis
+        self.limits = limits
+        self.target = target
 
 
 @runtime_checkable
