@@ -306,6 +306,42 @@ class MotionResult:
         return self.displacements.get(axis, 0.0)
 
 
+@dataclass(frozen=True)
+class PenetrationReport:
+    """The deepest geometric penetration (metres) of each pair of solids that met,
+    keyed by their names in order, and the deepest of all with its pair.
+
+    Solids are the parts by name, the fixtures (TABLE, VISE, obstacles) and the
+    HAND."""
+
+    pairs: Mapping[tuple[str, str], float] = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "pairs", MappingProxyType(dict(self.pairs)))
+
+    @property
+    def deepest(self) -> float:
+        return max(self.pairs.values(), default=0.0)
+
+    @property
+    def deepest_pair(self) -> tuple[str, str] | None:
+        return max(self.pairs, key=self.pairs.get) if self.pairs else None
+
+    def between(self, a: str, b: str) -> float:
+        """The deepest penetration between ``a`` and ``b`` (0 if they never overlapped)."""
+        return self.pairs.get(tuple(sorted((a, b))), 0.0)
+
+    def among(self, names) -> tuple[float, tuple[str, str] | None]:
+        """The deepest penetration between two of ``names`` (the parts, say:
+        apart from the hand and the fixtures that hold them), and its pair."""
+        names = set(names)
+        inside = {k: v for k, v in self.pairs.items() if k[0] in names and k[1] in names}
+        if not inside:
+            return 0.0, None
+        pair = max(inside, key=inside.get)
+        return inside[pair], pair
+
+
 class MotionRejected(LamaError):
     """The backend refuses a command before moving anything (a target beyond an
     axis's reach, a combination it cannot model); ``axis`` names the axis at fault.
@@ -442,6 +478,7 @@ __all__ = [
     "MotionRejected",
     "MotionResult",
     "NoneOf",
+    "PenetrationReport",
     "Termination",
     "ZERO_FORCES",
     "DEFAULT_REACH_Z",

@@ -1,0 +1,259 @@
+"""A trial's start state: the cell's declared uncertainty drawn once, for every backend.
+
+LANGUAGE.md 4: "UNCERTAINTY bounds the real pose around the nominal one;
+planning must work for every pose in the bound, and physical runs sample
+inside it".  Thesis I.1 gives the manipulator's positioning error (0.005 in at
+best), V.1.1 the errors a strategy must absorb.  :func:`draw_start` is the one
+sampler: the kinematic and the physical backend are both built from the
+:class:`StartState` it returns (:mod:`lama.sim.registry`), so the two start
+from the same sampled world for the same seed, and a trial draws the
+uncertainty exactly once.
+
+The distribution (every draw uniform, from ``numpy.random.default_rng(seed)``,
+in this order):
+
+1. the hand's positioning error: one constant offset along each of X, Y and Z
+   within +-ACCURACY (the hand really is at its commanded position plus it, and
+   so is what it holds; R, G and the vise have none);
+2. the wrist sensor's bias: within +-:data:`SENSOR_BIAS_FORCE` on each force
+   and +-:data:`SENSOR_BIAS_TORQUE` on each torque;
+3. the parts' poses, in name order, each part that declares an UNCERTAINTY and
+   is not held by the hand or carried by another part:
+
+   - a part resting on something (held by nothing) moves by a displacement
+     within +-POSITION along the table's x and y and turns within +-ANGLE
+     about the vertical through its origin; it keeps its support (no z error,
+     no tilt: a tilted part would sink into what carries it);
+   - a part clamped in the vise moves by a displacement within +-POSITION along
+     x, y and z, turns within +-ANGLE about the vertical and within +-TILT
+     about x and y (``Rz Ry Rx``, through its origin); the jaws keep it square,
+     so the error moves the whole VISE and everything it clamps: the first
+     clamped part (name order) that declares an uncertainty draws the vise's
+     error, the others follow it;
+   - parts attached to a part follow it, and so does what the hand holds
+     (the hand's offset).
+
+Only what is declared is drawn: a zero bound draws nothing, so switching an
+error off (:class:`Sampling`) leaves the later draws' stream unchanged in
+kind.  The generator's state after these draws seeds the physical backend's
+per-tick sensor noise (:meth:`StartState.noise_generator`).
+
+:func:`nominal_start` is the same state with nothing drawn: the cell exactly
+as declared.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+from lama.errors import LamaModelError
+from lama.geometry.frame import Frame, rot_x, rot_y, rot_z
+from lama.sim.protocol import axis_limits, default_start
+from lama.spatial.world import World
+from lama.tolerances import LENGTH_EPS
+
+#: The wrist sensor's bias bounds (uniform within +-, drawn once a trial):
+#: newtons on each force, newton-metres on each torque.
+SENSOR_BIAS_FORCE = 0.02
+SENSOR_BIAS_TORQUE = 2e-4
+
+#: The hand's translation axes, which carry the positioning error.
+HAND_TRANSLATIONS = ("X", "Y", "Z")
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """Which declared errors a start draws (all, by default).
+
+    ``uncertainty``: the parts' UNCERTAINTY (and the vise's with them);
+    ``positioning_error``: the hand's ACCURACY; ``sensor_bias``: the wrist
+    sensor's bias.  Switch them off for runs on nominal geometry.
+    """
+
+    uncertainty: bool = True
+    positioning_error: bool = True
+    sensor_bias: bool = True
+
+    @classmethod
+    def none(cls) -> "Sampling":
+        """Nothing drawn: the cell exactly as declared."""
+        return cls(False, False, False)
+
+
+@dataclass(frozen=True)
+class StartState:
+    """Where a trial starts (see the module notes).
+
+    ``nominal``: the cell as the program believes it; ``world``: the cell as it
+    really is (every drawn error applied: parts, the VISE fixture, what the hand
+    holds).  ``commanded``: every axis's start as the manipulator believes it
+    (its encoders); ``axes``: where the axes really are (X Y Z with the hand's
+    offset).  ``hand_error`` (metres, X Y Z), ``sensor_bias`` (fx fy fz tx ty tz),
+    ``part_errors`` (a world-to-world frame applied to each drawn part's nominal
+    pose) and ``vise_error`` (the same for the VISE and what it clamps) are the
+    draws themselves.
+    """
+
+    seed: int
+    sampling: Sampling
+    nominal: World
+    world: World
+    commanded: Mapping[str, float]
+    axes: Mapping[str, float]
+    hand_error: tuple[float, float, float]
+    sensor_bias: tuple[float, float, float, float, float, float]
+    part_errors: Mapping[str, Frame]
+    vise_error: Frame
+    _noise: Mapping = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self):
+        for name in ("commanded", "axes", "part_errors", "_noise"):
+            object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
+
+    def noise_generator(self) -> np.random.Generator:
+        """A fresh generator for the run's sensor noise: the seed's stream, just
+        after the start's draws (so the noise never repeats a draw)."""
+        g = np.random.Generator(np.random.PCG64())
+        if self._noise:
+            g.bit_generator.state = copy.deepcopy(dict(self._noise))
+        else:
+            g = np.random.default_rng(self.seed)
+        return g
+
+    def to_dict(self) -> dict:
+        """The draws as plain numbers (metres, radians, newtons), for reports."""
+        return {
+            "seed": self.seed,
+            "hand_error_m": list(self.hand_error),
+            "sensor_bias": list(self.sensor_bias),
+            "parts": {n: {"displacement_m": [float(v) for v in self.world.parts[n].pose.translation
+                                             - self.nominal.parts[n].pose.translation],
+                          "rotation": [[float(v) for v in row] for row in e.rotation]}
+                      for n, e in self.part_errors.items()},
+            "vise_error_m": [float(v) for v in self.vise_error.translation],
+        }
+
+
+def commanded_start(world: World, start: Mapping[str, float] | None = None) -> dict[str, float]:
+    """Every axis's commanded start: :func:`lama.sim.protocol.default_start`,
+    overridden by ``start`` (default: the cell's MANIPULATOR START; ``RZ`` is
+    read as ``R``), each within its axis's range."""
+    q = default_start(world)
+    given = world.manipulator.start if start is None else start
+    for k, v in dict(given or {}).items():
+        key = "R" if k == "RZ" else k
+        if key not in q:
+            raise LamaModelError(f"expected a start position of an axis ({' '.join(q)}), found {k}")
+        q[key] = float(v)
+    for k, (lo, hi) in axis_limits(world).items():
+        if not (lo - LENGTH_EPS <= q[k] <= hi + LENGTH_EPS):
+            raise LamaModelError(f"expected the start of {k} within {lo:.6g}..{hi:.6g}, found {q[k]:.6g}")
+    return q
+
+
+def _uniform(rng: np.random.Generator, bound: float) -> float:
+    return float(rng.uniform(-bound, bound)) if bound > 0 else 0.0
+
+
+def _drawn_parts(world: World) -> list[str]:
+    """The parts whose pose a start draws, in draw order."""
+    out = []
+    for name in sorted(world.parts):
+        placed = world.parts[name]
+        u = placed.uncertainty
+        if placed.holder not in (None, "VISE") or (u.position == 0.0 and u.angle == 0.0 and u.tilt == 0.0):
+            continue
+        out.append(name)
+    return out
+
+
+def draw_start(world: World, seed: int, sampling: Sampling = Sampling(),
+               start: Mapping[str, float] | None = None) -> StartState:
+    """Draw a trial's start from ``world``'s declared errors (the module notes).
+
+    ``start``: the commanded axes (default: the cell's MANIPULATOR START, else
+    :func:`lama.sim.protocol.default_start`).
+    """
+    rng = np.random.default_rng(seed)
+    commanded = commanded_start(world, start)
+    acc = world.manipulator.accuracy if sampling.positioning_error else 0.0
+    hand = tuple(_uniform(rng, acc) for _ in HAND_TRANSLATIONS)
+    if sampling.sensor_bias:
+        bias = tuple(_uniform(rng, SENSOR_BIAS_FORCE) for _ in range(3)) + tuple(
+            _uniform(rng, SENSOR_BIAS_TORQUE) for _ in range(3))
+    else:
+        bias = (0.0,) * 6
+    errors: dict[str, Frame] = {}
+    vise: Frame | None = None
+    if sampling.uncertainty:
+        for name in _drawn_parts(world):
+            placed = world.parts[name]
+            if placed.holder == "VISE" and vise is not None:
+                continue  # the jaws keep every clamped part with the vise
+            u = placed.uncertainty
+            resting = placed.holder is None
+            d = np.array([_uniform(rng, u.position) for _ in range(3)])
+            yaw = _uniform(rng, u.angle)
+            tx, ty = _uniform(rng, u.tilt), _uniform(rng, u.tilt)
+            if resting:
+                d[2] = 0.0
+                tx = ty = 0.0
+            rot = rot_z(yaw) @ rot_y(ty) @ rot_x(tx)
+            p = placed.pose.translation
+            err = Frame(rot, d + p - rot @ p, check=False)
+            if resting:
+                errors[name] = err
+            else:
+                vise = err
+    vise = vise if vise is not None else Frame.identity()
+    true = _apply(world, hand, errors, vise)
+    axes = dict(commanded)
+    for i, axis in enumerate(HAND_TRANSLATIONS):
+        axes[axis] = commanded[axis] + hand[i]
+    for name in world.parts:
+        if world.parts[name].holder == "VISE" and vise != Frame.identity():
+            errors[name] = vise
+    return StartState(seed, sampling, world, true, commanded, axes, hand, bias, errors, vise,
+                      rng.bit_generator.state)
+
+
+def nominal_start(world: World, start: Mapping[str, float] | None = None, seed: int = 0) -> StartState:
+    """The start with nothing drawn: the cell exactly as declared."""
+    return draw_start(world, seed, Sampling.none(), start)
+
+
+def _apply(world: World, hand: tuple[float, float, float], errors: Mapping[str, Frame], vise: Frame) -> World:
+    """``world`` with the drawn errors: what rests moved by its own, what the vise
+    clamps and the VISE by the vise's, what the hand holds by the hand's offset;
+    what is attached to a part follows it."""
+    out = world
+    shift = Frame.translation_only(hand)
+    for name, placed in world.parts.items():
+        if placed.holder == "HAND":
+            out = out.moved(name, shift @ out.parts[name].pose)
+        elif placed.holder == "VISE":
+            out = out.moved(name, vise @ out.parts[name].pose)
+        elif name in errors:
+            out = out.moved(name, errors[name] @ out.parts[name].pose)
+    if "VISE" in out.fixtures:
+        fixtures = dict(out.fixtures)
+        fixtures["VISE"] = replace(fixtures["VISE"], pose=vise @ fixtures["VISE"].pose)
+        out = replace(out, fixtures=fixtures)
+    return out
+
+
+__all__ = [
+    "HAND_TRANSLATIONS",
+    "SENSOR_BIAS_FORCE",
+    "SENSOR_BIAS_TORQUE",
+    "Sampling",
+    "StartState",
+    "commanded_start",
+    "draw_start",
+    "nominal_start",
+]
