@@ -1,13 +1,12 @@
-"""What every test package shares: a world built from cell text, and raw coal
-shapes made without LAMA's own collision code (for the independent checks)."""
+"""What every test package shares: a world built from cell text, and coal shapes
+made without LAMA's collision decisions (no broad phase, no box detection, no
+depth threshold), for the independent checks."""
 
 from __future__ import annotations
 
-import coal
-import numpy as np
-
 from lama.constraints.placement import build_world
 from lama.read.model import loads
+from lama.spatial.coal_adapter import convex
 
 
 def world_from(text: str, file: str | None = None):
@@ -17,17 +16,9 @@ def world_from(text: str, file: str | None = None):
     return build_world(model.cell, dict(model.parts))[0]
 
 
-def coal_convex(poly) -> coal.Convex:
-    """A convex polyhedron as a raw coal.Convex (its own faces, fanned)."""
-    points = coal.StdVec_Vec3s()
-    points.extend(list(np.ascontiguousarray(poly.vertices, dtype=float)))
-    tris = coal.StdVec_Triangle()
-    for f in poly.faces:  # a zig-zag strip: coal limits a vertex's neighbours
-        left, right = 0, len(f) - 1
-        while right - left >= 2:
-            tris.append(coal.Triangle(f[left], f[left + 1], f[right]))
-            left += 1
-            if right - left >= 2:
-                tris.append(coal.Triangle(f[left], f[right - 1], f[right]))
-                right -= 1
-    return coal.Convex(points, tris)
+def coal_convex(poly):
+    """A convex polyhedron as a plain coal.Convex of its own faces
+    (:func:`lama.spatial.coal_adapter.convex`, whose strips coal accepts for
+    faces of any size; checked against analytic distances in
+    tests/spatial/test_coal_adapter.py)."""
+    return convex(poly.vertices, poly.faces)

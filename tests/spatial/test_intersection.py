@@ -10,6 +10,7 @@ import pytest
 
 from lama.geometry.convex import ConvexPolyhedron
 from lama.geometry.frame import Frame, rot_x, rot_y, rot_z
+from lama.geometry.parts import Part, PartObject
 from lama.geometry.primitives import Cuboid, Cylinder
 from lama.cli import example_path
 from lama.read.model import load
@@ -346,3 +347,20 @@ def test_aligned_box_values():
     assert box.volume() == pytest.approx(9.0) and len(box.corners()) == 8
     assert list(box.contains([[0.5, 0, 1], [2, 0, 0]])) == [True, False]
     assert AlignedBox.of_points(np.zeros((0, 3))) == EMPTY_BOX and EMPTY_BOX.volume() == 0.0
+
+
+def test_a_large_drum_cut_by_a_bore_is_checked_like_any_solid():
+    """A 3 in drum with a bore: its pieces' end faces are fine polygons of
+    hundreds of sides, which coal refused as fans ("Too many neighbors"); the
+    block beside it is the drum's gap away, and overlapping it by 0.1 in
+    intersects the drum's material by that depth."""
+    drum = Part("WHEEL", (
+        PartObject("DRUM", Cylinder(3.0 * INCH, 1.0 * INCH), Frame.identity(), None, Frame.identity()),
+        PartObject("BORE", Cylinder(0.25 * INCH, 1.0 * INCH, negative=True), Frame.identity(), "DRUM", Frame.identity()),
+    ), "DRUM", ("DRUM", "BORE"))
+    wheel = Solid.from_part(drum, Frame.identity(), name="WHEEL")
+    assert max(len(f) for p in wheel.pieces for f in p.polyhedron.faces) > 255
+    apart = box_solid("BLOCK", (INCH, INCH, INCH), (4.0 * INCH, 0.0, 0.0))
+    assert distance(wheel, apart) == pytest.approx(0.5 * INCH, abs=CYLINDER_SAGITTA)
+    hits = intersect(wheel, box_solid("BLOCK", (INCH, INCH, INCH), (3.4 * INCH, 0.0, 0.0)))
+    assert hits and max(h.depth for h in hits) == pytest.approx(0.1 * INCH, abs=CYLINDER_SAGITTA)

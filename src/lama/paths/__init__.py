@@ -21,7 +21,8 @@ One module per step (STYLE: a pipeline stage a module):
   (:mod:`lama.grasp`), the hand's approach to it and the part's transfer,
   backtracking to the next grasp set when a leg cannot be planned.
 - :mod:`~lama.paths.report` -- :func:`path_report` for ``lama path``.
-- :mod:`~lama.paths.kernel` -- the coal shapes and the broad phase the checks share.
+- :mod:`~lama.paths.kernel` -- the broad phase the checks share (their coal
+  shapes come from :mod:`lama.spatial.coal_adapter`).
 - :mod:`~lama.paths.errors` -- failures with their evidence.
 - :mod:`~lama.paths.tolerances` -- every margin, tolerance and budget.
 """

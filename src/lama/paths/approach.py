@@ -42,14 +42,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import coal
 import numpy as np
 
 from lama.paths.path import HandPose, Path
 from lama.paths.scene import PathScene
-from lama.paths.kernel import coal_hull, distance_request, overlapping_pairs
+from lama.paths.kernel import overlapping_pairs
 from lama.paths.segment import Collision
 from lama.paths.tolerances import ANGLE_EPS, CONTACT_RANGE_EPS, CONTACT_RANGE_STEPS
+from lama.spatial.coal_adapter import SignedDistance, convex_hull, placement
 from lama.spatial.intersection import AlignedBox
 from lama.spatial.interaction import position_volume
 from lama.tolerances import OVERLAP_EPS
@@ -200,7 +200,7 @@ def approach_contacts(scene: PathScene, path: Path | HandPose, accuracy: float |
     if before is not None and (abs(before.r - goal.r) > ANGLE_EPS or before.same(goal)):
         before = None
     acc = scene.accuracy if accuracy is None else float(accuracy)
-    req, res = distance_request(), coal.DistanceResult()
+    signed = SignedDistance()
     frame = goal.frame()
     rz = frame.rotation
     world_v = scene.vertices @ rz.T + goal.position
@@ -226,21 +226,18 @@ def approach_contacts(scene: PathScene, path: Path | HandPose, accuracy: float |
             piece = m.polyhedron.transformed(frame)
             grown = position_volume([piece], (acc, acc, acc))
             poly = grown[0] if grown else piece
-            inflated[k] = (poly, coal_hull(poly.vertices))
+            inflated[k] = (poly, convex_hull(poly.vertices))
         poly, hull = inflated[k]
         g_rot = rz @ scene.geometry_rotations[k]
         g_t = rz @ scene.geometry_translations[k] + goal.position
 
         def nominal(t: float, e: np.ndarray) -> float:
-            res.clear()
-            return coal.distance(m.geometry, coal.Transform3s(g_rot, g_t + t * e), o.piece.geometry, o.piece.transform, req, res)
+            return signed(m.geometry, placement(g_rot, g_t + t * e), o.piece.geometry, o.piece.transform)
 
         def grown_at(t: float) -> float:
-            res.clear()
-            return coal.distance(hull, coal.Transform3s(np.eye(3), t * direction), o.piece.geometry, o.piece.transform, req, res)
+            return signed(hull, placement(None, t * direction), o.piece.geometry, o.piece.transform)
 
-        res.clear()
-        here = coal.distance(hull, coal.Transform3s(), o.piece.geometry, o.piece.transform, req, res)
+        here = signed(hull, placement(), o.piece.geometry, o.piece.transform)
         if -here > OVERLAP_EPS:
             common = poly.intersect(o.piece.outer)
             box = AlignedBox.of_points(common.vertices) if not common.is_empty else AlignedBox(

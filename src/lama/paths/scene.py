@@ -32,8 +32,8 @@ import numpy as np
 from lama.errors import LamaModelError
 from lama.geometry.convex import ConvexPolyhedron
 from lama.geometry.frame import Frame
-from lama.paths.kernel import prism_template
 from lama.paths.path import HandPose, Reach
+from lama.spatial.coal_adapter import placement_parts, prism_template
 from lama.spatial.intersection import IntersectionIndex, Piece, Solid
 from lama.spatial.uncertain import interaction_solid, pose_uncertainty
 from lama.spatial.world import World
@@ -97,8 +97,7 @@ class PathScene:
         mp: list[MoverPiece] = []
         for m in movers:
             for k, p in enumerate(m.pieces):
-                t = p.transform
-                frame = Frame(np.array(t.getRotation()), np.array(t.getTranslation()), check=False)
+                frame = Frame(*placement_parts(p.transform), check=False)
                 mp.append(MoverPiece(m.name, p.label, k, p.outer, p.geometry, frame))
         self._mover_pieces = tuple(mp)
         op: list[ObstaclePiece] = []
@@ -251,7 +250,7 @@ class PathScene:
     @cached_property
     def prism_templates(self) -> tuple:
         """Per mover piece, the reusable coal shape of its translation sweeps
-        (:func:`lama.paths.kernel.prism_template`); checks use clones of them."""
+        (:func:`lama.spatial.coal_adapter.prism_template`); checks use clones of them."""
         return tuple(prism_template(p.polyhedron) for p in self._mover_pieces)
 
     @cached_property

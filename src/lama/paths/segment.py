@@ -17,7 +17,7 @@ straight into the collision library:
   ends, which is exactly the swept volume
   (:func:`~lama.spatial.swept.translation_hull`), and better than the thesis's
   cuboid (fig. 4.17), which contains it.  It is handed to coal as a reusable
-  two-copy shape (:func:`lama.paths.kernel.prism_template`) whose points are
+  two-copy shape (:func:`lama.spatial.coal_adapter.prism_template`) whose points are
   rewritten for each segment, so no hull is computed.
 - R turning as well: R is interpolated linearly with the position (the hand's
   rotation is about its own vertical axis while it translates:
@@ -49,14 +49,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable
 
-import coal
 import numpy as np
 
 from lama.geometry.frame import rot_z
-from lama.paths.kernel import distance_request, overlapping_pairs, prism_at
+from lama.paths.kernel import overlapping_pairs
 from lama.paths.path import HandPose, Path
 from lama.paths.scene import PathScene
 from lama.paths.tolerances import ANGLE_EPS, SWEEP_TURN_EXCESS
+from lama.spatial.coal_adapter import SignedDistance, placement, prism_at
 from lama.spatial.intersection import AlignedBox
 from lama.spatial.swept import hull_polyhedron
 from lama.tolerances import OVERLAP_EPS
@@ -195,7 +195,7 @@ def _piece_rows(scene: PathScene, k: int) -> slice:
     return slice(int(starts[k]), int(starts[k + 1]) if k + 1 < len(starts) else len(scene.vertices))
 
 
-def _pose_hits(scene: PathScene, pose: HandPose, first: bool, req, res) -> list[_Hit]:
+def _pose_hits(scene: PathScene, pose: HandPose, first: bool, signed: SignedDistance) -> list[_Hit]:
     """Mover pieces overlapping obstacle pieces with the hand at ``pose`` (true solids)."""
     rz = rot_z(pose.r)
     p = pose.position
@@ -206,14 +206,13 @@ def _pose_hits(scene: PathScene, pose: HandPose, first: bool, req, res) -> list[
     mp, op = scene.mover_pieces, scene.obstacle_pieces
     rots, trans = scene.geometry_rotations, scene.geometry_translations
     hits = []
-    transforms: dict[int, coal.Transform3s] = {}
+    transforms: dict = {}
     for k, j in cand.tolist():
         t = transforms.get(k)
         if t is None:
-            t = transforms[k] = coal.Transform3s(rz @ rots[k], rz @ trans[k] + p)
+            t = transforms[k] = placement(rz @ rots[k], rz @ trans[k] + p)
         o = op[j].piece
-        res.clear()
-        d = coal.distance(mp[k].geometry, t, o.geometry, o.transform, req, res)
+        d = signed(mp[k].geometry, t, o.geometry, o.transform)
         if -d > OVERLAP_EPS:
             hits.append(_Hit(k, j, -d, None, 0.0, pose))
             if first:
@@ -229,7 +228,7 @@ def _part_sets(scene: PathScene, a: HandPose, b: HandPose, s0: float, s1: float)
     return np.stack([w + (pa + s0 * (pb - pa)), w + (pa + s1 * (pb - pa))])
 
 
-def _segment_hits(scene: PathScene, a: HandPose, b: HandPose, first: bool, req, res) -> list[_Hit]:
+def _segment_hits(scene: PathScene, a: HandPose, b: HandPose, first: bool, signed: SignedDistance) -> list[_Hit]:
     """Mover pieces whose volume swept from ``a`` to ``b`` overlaps obstacle pieces.
 
     A part ``s0..s1`` of the segment is swept as its pieces at the part's middle
@@ -243,7 +242,7 @@ def _segment_hits(scene: PathScene, a: HandPose, b: HandPose, first: bool, req, 
     collision.  A pure translation is one part with no sphere: the exact hull.
     """
     if a.same(b):
-        return _pose_hits(scene, a, first, req, res)
+        return _pose_hits(scene, a, first, signed)
     op = scene.obstacle_pieces
     templates = scene.prism_templates
     turn = abs(b.r - a.r) if abs(b.r - a.r) > ANGLE_EPS else 0.0
@@ -270,8 +269,7 @@ def _segment_hits(scene: PathScene, a: HandPose, b: HandPose, first: bool, req, 
                 shape, current = prism_at(templates[k], sets[0, rows], sets[1, rows], float(grow[k])), k
                 cloud = sets[:, rows].reshape(-1, 3)  # shared by this piece's hits in this part
             o = op[j].piece
-            res.clear()
-            d = coal.distance(shape, _IDENTITY, o.geometry, o.transform, req, res)
+            d = signed(shape, _IDENTITY, o.geometry, o.transform)
             if -d <= OVERLAP_EPS:
                 continue
             if grow[k] > SWEEP_TURN_EXCESS:
@@ -288,7 +286,7 @@ def _segment_hits(scene: PathScene, a: HandPose, b: HandPose, first: bool, req, 
     return hits
 
 
-_IDENTITY = coal.Transform3s()
+_IDENTITY = placement()
 
 
 def _box(scene: PathScene, hit: _Hit, exact: bool, hulls: dict) -> AlignedBox:
@@ -339,8 +337,7 @@ def _collisions(scene: PathScene, hits: Iterable[_Hit], exact_boxes: bool) -> tu
 
 def check_pose(scene: PathScene, pose: HandPose, exact_boxes: bool = True) -> tuple[Collision, ...]:
     """The collisions of the hand and its load at ``pose`` (true solids); empty when clear."""
-    req, res = distance_request(), coal.DistanceResult()
-    return _collisions(scene, _pose_hits(scene, pose, False, req, res), exact_boxes)
+    return _collisions(scene, _pose_hits(scene, pose, False, SignedDistance()), exact_boxes)
 
 
 def check_segment(scene: PathScene, start: HandPose, end: HandPose, exact_boxes: bool = True) -> SegmentCheck:
@@ -350,8 +347,7 @@ def check_segment(scene: PathScene, start: HandPose, end: HandPose, exact_boxes:
     ``exact_boxes=False`` reports each collision's box as the overlap of the two
     pieces' bounds (cheaper; the planners' inner loops use it).
     """
-    req, res = distance_request(), coal.DistanceResult()
-    hits = _segment_hits(scene, start, end, False, req, res)
+    hits = _segment_hits(scene, start, end, False, SignedDistance())
     exact = abs(end.r - start.r) <= ANGLE_EPS
     return SegmentCheck(start, end, _collisions(scene, hits, exact_boxes), exact)
 
@@ -359,14 +355,14 @@ def check_segment(scene: PathScene, start: HandPose, end: HandPose, exact_boxes:
 def pose_blocker(scene: PathScene, pose: HandPose) -> str | None:
     """The name of an obstacle the hand or its load overlaps at ``pose``, or None
     (stops at the first)."""
-    hits = _pose_hits(scene, pose, True, distance_request(), coal.DistanceResult())
+    hits = _pose_hits(scene, pose, True, SignedDistance())
     return scene.obstacle_pieces[hits[0].j].solid if hits else None
 
 
 def segment_blocker(scene: PathScene, start: HandPose, end: HandPose) -> str | None:
     """The name of an obstacle the segment's swept volume overlaps, or None (stops
     at the first: the sampling planner's motion test)."""
-    hits = _segment_hits(scene, start, end, True, distance_request(), coal.DistanceResult())
+    hits = _segment_hits(scene, start, end, True, SignedDistance())
     return scene.obstacle_pieces[hits[0].j].solid if hits else None
 
 

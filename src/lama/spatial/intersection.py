@@ -65,8 +65,9 @@ true cylinder and a CYL-HOLE its circumscribed n-gon"):
 
 Cuboid pieces go to coal as ``coal.Box``, true cylinders as ``coal.Cylinder``,
 every other piece as a ``coal.Convex`` built from its own faces (no hull is
-recomputed).  Coal's GJK and EPA are run to :data:`lama.tolerances.LENGTH_EPS`
-(their default of 1e-6 reports gaps below a micrometre as contact).
+recomputed), all through :mod:`lama.spatial.coal_adapter`, whose requests run
+coal's GJK and EPA to :data:`lama.tolerances.LENGTH_EPS` (their default of 1e-6
+reports gaps below a micrometre as contact).
 """
 
 from __future__ import annotations
@@ -76,7 +77,6 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
-import coal
 import numpy as np
 
 from lama.geometry.convex import ConvexPolyhedron
@@ -84,6 +84,7 @@ from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame
 from lama.geometry.parts import Part
 from lama.geometry.primitives import Cylinder
+from lama.spatial import coal_adapter
 from lama.tolerances import CYLINDER_SAGITTA, DIRECTION_EPS, LENGTH_EPS, OVERLAP_EPS
 
 # --- values -------------------------------------------------------------------------
@@ -341,13 +342,13 @@ def _same_vertices(a: ConvexPolyhedron, b: ConvexPolyhedron) -> bool:
 
 def _model(label: str, poly: ConvexPolyhedron, outer: ConvexPolyhedron, cylinder: TrueCylinder | None) -> _Model:
     if cylinder is not None:
-        geometry = coal.Cylinder(cylinder.radius, cylinder.length)
+        geometry = coal_adapter.cylinder(cylinder.radius, cylinder.length)
         return _Model(label, poly, outer, cylinder, geometry, cylinder.frame)
     box = _as_box(poly)
     if box is not None:
         size, frame = box
-        return _Model(label, poly, outer, None, coal.Box(*size), frame)
-    return _Model(label, poly, outer, None, _coal_convex(poly), Frame.identity())
+        return _Model(label, poly, outer, None, coal_adapter.box(size), frame)
+    return _Model(label, poly, outer, None, coal_adapter.convex(poly.vertices, poly.faces), Frame.identity())
 
 
 def _as_box(poly: ConvexPolyhedron) -> tuple[tuple[float, float, float], Frame] | None:
@@ -386,16 +387,6 @@ def _as_box(poly: ConvexPolyhedron) -> tuple[tuple[float, float, float], Frame] 
     return (tuple(2.0 * h for h in halves), Frame(r, centre))
 
 
-def _coal_convex(poly: ConvexPolyhedron):
-    points = coal.StdVec_Vec3s()
-    points.extend(list(np.ascontiguousarray(poly.vertices, dtype=float)))
-    triangles = coal.StdVec_Triangle()
-    triangles.extend(
-        [coal.Triangle(f[0], f[i], f[i + 1]) for f in poly.faces for i in range(1, len(f) - 1)]
-    )
-    return coal.Convex(points, triangles)
-
-
 def _place(model: _Model, pose: Frame) -> Piece:
     poly = model.polyhedron.transformed(pose)
     outer = poly if model.outer is model.polyhedron else model.outer.transformed(pose)
@@ -407,19 +398,11 @@ def _place(model: _Model, pose: Frame) -> Piece:
     else:
         lo, hi = poly.vertices.min(axis=0), poly.vertices.max(axis=0)
     g = pose @ model.geometry_frame
-    transform = coal.Transform3s(g.rotation, g.translation)
+    transform = coal_adapter.placement(g.rotation, g.translation)
     return Piece(model.label, poly, cylinder, outer, lo, hi, model.geometry, transform)
 
 
 # --- narrow phase -------------------------------------------------------------------
-
-
-def _distance_request():
-    req = coal.DistanceRequest()
-    req.enable_signed_distance = True
-    req.gjk_tolerance = LENGTH_EPS
-    req.epa_tolerance = LENGTH_EPS
-    return req
 
 
 def _common(p: ConvexPolyhedron, q: ConvexPolyhedron) -> tuple[ConvexPolyhedron, float]:
@@ -457,7 +440,7 @@ def _overlap_ok(lo_a, hi_a, lo_b, hi_b) -> bool:
     return True
 
 
-def _pairs(a: Solid, b: Solid, to_frame: Frame | None, req, res) -> list[Intersection]:
+def _pairs(a: Solid, b: Solid, to_frame: Frame | None, signed: coal_adapter.SignedDistance) -> list[Intersection]:
     pa, pb = a.pieces, b.pieces
     if not pa or not pb or not _overlap_ok(a._lo, a._hi, b._lo, b._hi):
         return []
@@ -471,8 +454,7 @@ def _pairs(a: Solid, b: Solid, to_frame: Frame | None, req, res) -> list[Interse
     out = []
     for i, j in candidates:
         p, q = pa[i], pb[j]
-        res.clear()
-        depth = -coal.distance(p.geometry, p.transform, q.geometry, q.transform, req, res)
+        depth = -signed(p.geometry, p.transform, q.geometry, q.transform)
         if depth > OVERLAP_EPS:
             out.append(_describe(a, i, b, j, depth, to_frame))
     return out
@@ -490,7 +472,7 @@ def intersect(a: Solid, b: Solid, frame: Frame | None = None) -> tuple[Intersect
     an empty tuple means the solids are apart or touch.  Ordered by piece of
     ``a``, then piece of ``b``.
     """
-    return tuple(_pairs(a, b, _inverse(frame), _distance_request(), coal.DistanceResult()))
+    return tuple(_pairs(a, b, _inverse(frame), coal_adapter.SignedDistance()))
 
 
 def distance(a: Solid, b: Solid) -> float:
@@ -509,7 +491,7 @@ def distance(a: Solid, b: Solid) -> float:
     apart = np.linalg.norm(np.clip(gap, 0.0, None), axis=2)
     overlapping = np.all(gap < 0.0, axis=2)
     bound = np.where(overlapping, gap.max(axis=2), apart)  # -(smallest overlap) when overlapping
-    req, res = _distance_request(), coal.DistanceResult()
+    signed = coal_adapter.SignedDistance()
     best = math.inf
     flat = bound.ravel()
     for k in np.argsort(flat, kind="stable"):
@@ -517,8 +499,7 @@ def distance(a: Solid, b: Solid) -> float:
             break
         i, j = divmod(int(k), len(pb))
         p, q = pa[i], pb[j]
-        res.clear()
-        best = min(best, coal.distance(p.geometry, p.transform, q.geometry, q.transform, req, res))
+        best = min(best, signed(p.geometry, p.transform, q.geometry, q.transform))
     return float(best)
 
 
@@ -613,23 +594,23 @@ class IntersectionIndex:
         solids' order in the index, then by piece.
         """
         to_frame = _inverse(frame)
-        req, res = _distance_request(), coal.DistanceResult()
+        signed = coal_adapter.SignedDistance()
         out: list[Intersection] = []
         for k in self._near(volume, ignore):
-            out.extend(_pairs(volume, self._solids[k], to_frame, req, res))
+            out.extend(_pairs(volume, self._solids[k], to_frame, signed))
         return tuple(out)
 
     def collisions(self, frame: Frame | None = None) -> tuple[Intersection, ...]:
         """Every intersection between two indexed solids, earlier solid first."""
         to_frame = _inverse(frame)
-        req, res = _distance_request(), coal.DistanceResult()
+        signed = coal_adapter.SignedDistance()
         out: list[Intersection] = []
         for i, s in enumerate(self._solids):
             if s.is_empty:
                 continue
             for k in _search(self._nodes, self._lo[i], self._hi[i], self._lo, self._hi):
                 if k > i:
-                    out.extend(_pairs(s, self._solids[k], to_frame, req, res))
+                    out.extend(_pairs(s, self._solids[k], to_frame, signed))
         return tuple(out)
 
     def _near(self, volume: Solid, ignore: Iterable[str]) -> list[int]:

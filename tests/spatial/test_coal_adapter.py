@@ -1,13 +1,25 @@
-"""The shapes the path checks hand to coal (lama.paths.kernel), against references."""
+"""The coal shapes and distances of lama.spatial.coal_adapter, against references."""
 
 import coal
 import numpy as np
 import pytest
 
+from lama.geometry.frame import rot_y
 from lama.geometry.primitives import Cuboid, Cylinder
-from lama.paths.kernel import coal_hull, distance_request, prism_at, prism_template
+from lama.spatial.coal_adapter import (
+    SignedDistance,
+    box,
+    convex,
+    convex_hull as coal_hull,
+    cylinder,
+    distance_request,
+    placement,
+    placement_parts,
+    prism_at,
+    prism_template,
+)
 from lama.spatial.swept import translation_hull
-from lama.tolerances import OVERLAP_EPS
+from lama.tolerances import LENGTH_EPS, OVERLAP_EPS
 
 
 def rotation(rng) -> np.ndarray:
@@ -76,3 +88,42 @@ def test_a_hull_with_a_huge_face_is_accepted_by_coal():
     inside = distance(hull, ball, coal.Transform3s(np.eye(3), np.array([0.3, 0.2, 0.95])))
     assert inside == pytest.approx(-0.06, abs=1e-9)
     assert -inside > OVERLAP_EPS
+
+
+def test_signed_distance_of_boxes_and_cylinders_apart_and_overlapping():
+    """Analytic gaps and depths; the normal runs from the first shape to the second."""
+    signed = SignedDistance()
+    block, rod = box((0.02, 0.01, 0.01)), cylinder(0.005, 0.04)
+    here = placement()
+    assert signed(block, here, rod, placement(None, (0.03, 0.0, 0.0))) == pytest.approx(0.03 - 0.01 - 0.005, abs=1e-12)
+    assert np.allclose(signed.normal(), (1.0, 0.0, 0.0), atol=1e-9)
+    near_a, near_b = signed.nearest_points()
+    assert near_a[0] == pytest.approx(0.01, abs=1e-9) and near_b[0] == pytest.approx(0.025, abs=1e-9)
+    assert signed(block, here, rod, placement(None, (0.013, 0.0, 0.0))) == pytest.approx(-0.002, abs=1e-9)
+    # turned a quarter about y, the rod lies along x: its side is 5 mm from its axis
+    lying = placement(rot_y(np.pi / 2), (0.0, 0.0, 0.0131))
+    assert signed(block, here, rod, lying) == pytest.approx(0.0131 - 0.005 - 0.005, abs=1e-9)
+
+
+def test_a_fine_polygon_given_by_its_faces_is_accepted_by_coal():
+    """A 600-sided prism from its own faces: a fan over an end face would give one
+    vertex 600 neighbours, which coal refuses; the strips keep it exact."""
+    poly = Cylinder(0.01, 0.02, sides=600).polyhedron
+    shape = convex(poly.vertices, poly.faces)
+    signed = SignedDistance()
+    ball = coal.Sphere(0.001)
+    for z in (0.0105, 0.013):
+        assert signed(shape, placement(), ball, placement(None, (0.002, 0.001, z))) == pytest.approx(z - 0.01 - 0.001, abs=1e-9)
+    assert signed(shape, placement(), ball, placement(None, (0.0, 0.0, 0.0095))) == pytest.approx(-0.0015, abs=1e-9)
+
+
+def test_a_distance_request_runs_to_the_given_tolerance():
+    assert distance_request().gjk_tolerance == LENGTH_EPS and distance_request().enable_signed_distance
+    assert distance_request(1e-7).epa_tolerance == 1e-7
+
+
+def test_placement_parts_round_trip():
+    r = rotation(np.random.default_rng(3))
+    got_r, got_t = placement_parts(placement(r, (1.0, 2.0, 3.0)))
+    assert np.allclose(got_r, r, atol=1e-15) and np.array_equal(got_t, [1.0, 2.0, 3.0])
+    assert np.array_equal(placement_parts(placement())[0], np.eye(3))
