@@ -6,6 +6,8 @@ text out.  Lengths are printed in the model's file unit, as LANGUAGE.md 2 asks.
 
 from __future__ import annotations
 
+import math
+
 from lama.geometry.decompose import decompose
 from lama.geometry.mesh import true_volume
 from lama.geometry.parts import Part
@@ -67,8 +69,6 @@ def model_summary(model: Model, file: str) -> dict:
 
 def cell_summary(world, reports: dict, unit: str) -> dict:
     """Every solid of the world at its resolved pose, in the file's unit."""
-    import math
-
     out = {"manipulator": world.manipulator.name, "parts": {}, "fixtures": {}}
     for group, items in (("fixtures", world.fixtures), ("parts", world.parts)):
         for name, placed in items.items():
@@ -82,8 +82,21 @@ def cell_summary(world, reports: dict, unit: str) -> dict:
                     "position": length_from_si(placed.uncertainty.position, unit),
                     "angle_deg": math.degrees(placed.uncertainty.angle),
                 }
-                entry["solved"] = reports.get(name)
+                entry["solved"] = _solved(reports.get(name), unit)
             out[group][name] = entry
+    return out
+
+
+def _solved(report: dict | None, unit: str) -> dict | None:
+    """A placement's search report (:func:`lama.constraints.placement.solve_placement`,
+    SI) in the file's unit: the distance to NEAR in ``unit``, the turn in degrees."""
+    if report is None:
+        return None
+    out = {k: v for k, v in report.items() if k not in ("theta_rad", "distance_to_near_m")}
+    if "theta_rad" in report:
+        out["theta_deg"] = math.degrees(report["theta_rad"])
+    if "distance_to_near_m" in report:
+        out["distance_to_near"] = length_from_si(report["distance_to_near_m"], unit)
     return out
 
 

@@ -2,7 +2,10 @@
 
 :func:`evaluate` answers whether a relation holds and by how much it misses:
 ``residual`` (metres) and ``angle`` (radians) are 0 when it holds exactly and
-grow with the violation, so a verifier can report "missed by 12 um".  A relation
+grow with the violation, so a verifier can report "missed by 12 um"; its
+``findings`` say how it misses with their lengths as numbers, and
+:meth:`Verdict.render` writes them in the unit of the file the relation is about
+(LANGUAGE.md 2: "printing converts back to the file's unit").  A relation
 holds when its residuals are within :data:`lama.tolerances.RELATION_LENGTH_EPS`
 and :data:`lama.tolerances.RELATION_ANGLE_EPS` (or ALMOST's own tolerance).
 
@@ -49,19 +52,87 @@ from lama.geometry.primitives import CurvedSide, Cylinder, Face
 from lama.spatial.intersection import Solid, distance
 from lama.spatial.world import World
 from lama.tolerances import OVERLAP_EPS, RELATION_ANGLE_EPS, RELATION_LENGTH_EPS
+from lama.units import UNIT_ABBREVIATION, length_from_si
+
+
+#: Relations whose ``value`` (ALMOST's tolerance, FREE-TO-MOVE's distance) is an
+#: angle in radians rather than a length.
+_ANGLE_VALUED = ("ALIGNED+", "ALIGNED-", "FACING+", "FACING-")
+
+
+def relation_text(relation: Relation, unit: str = "M") -> str:
+    """``relation`` written back as a file in ``unit`` writes it (LANGUAGE.md 2):
+    ALMOST's length tolerance and FREE-TO-MOVE's distance in ``unit``; angles
+    (ALMOST of an ALIGNED or a FACING, FREE-TO-ROTATE) in radians, as a plain
+    number reads; PARTLY's fraction as it is."""
+    inner = " ".join(relation_text(a, unit) if isinstance(a, Relation) else str(a) for a in relation.args)
+    extra = "" if relation.axis is None else f" {relation.axis}"
+    value = relation.value
+    if value is not None:
+        inner_kind = relation.args[0].kind if relation.args and isinstance(relation.args[0], Relation) else None
+        is_length = (relation.kind == "ALMOST" and inner_kind not in _ANGLE_VALUED) or relation.kind == "FREE-TO-MOVE"
+        if is_length:
+            value = length_from_si(value, unit)
+    val = "" if value is None else f" {value:g}"
+    return f"({relation.kind} {inner}{extra}{val})"
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One way a relation misses, its lengths kept in metres until it is printed.
+
+    ``pieces`` are text, lengths (floats, metres) and relations, in order; an
+    angle is already text ("off by 3 deg").  :meth:`render` writes the lengths in
+    a file's unit with its abbreviation and the relations as that file writes
+    them, so a verdict on an INCH cell speaks inches (LANGUAGE.md 2)."""
+
+    pieces: tuple[str | float | Relation, ...]
+
+    def render(self, unit: str = "M") -> str:
+        u = UNIT_ABBREVIATION[unit]
+        out = []
+        for p in self.pieces:
+            if isinstance(p, Relation):
+                out.append(relation_text(p, unit))
+            elif isinstance(p, str):
+                out.append(p)
+            else:
+                out.append(f"{length_from_si(float(p), unit):.4g} {u}")
+        return "".join(out)
+
+
+def _finding(*pieces: str | float | Relation) -> Finding:
+    return Finding(tuple(pieces))
 
 
 @dataclass(frozen=True)
 class Verdict:
-    """Whether a relation holds, and by how much it misses (metres, radians)."""
+    """Whether a relation holds, and by how much it misses (metres, radians).
+
+    ``findings`` say how it misses, as numbers: :meth:`render` writes them in
+    the unit of the file the relation is about."""
 
     holds: bool
     residual: float
     angle: float = 0.0
-    detail: str = ""
+    findings: tuple[Finding, ...] = ()
 
-    def to_dict(self) -> dict:
-        return {"holds": self.holds, "residual_m": self.residual, "angle_rad": self.angle, "detail": self.detail}
+    def render(self, unit: str = "M") -> str:
+        """How the relation misses, in ``unit`` (a key of
+        :data:`lama.units.UNIT_ABBREVIATION`); "" when nothing to say."""
+        return "; ".join(f.render(unit) for f in self.findings)
+
+    @property
+    def detail(self) -> str:
+        """:meth:`render` in metres, for logs and tests; a message to a user
+        renders in the file's unit instead."""
+        return self.render("M")
+
+    def to_dict(self, unit: str = "M") -> dict:
+        """JSON-ready: ``residual_m`` and ``angle_rad`` in SI, ``residual`` and
+        ``detail`` in ``unit`` (named by ``unit``)."""
+        return {"holds": self.holds, "residual_m": self.residual, "angle_rad": self.angle,
+                "unit": unit, "residual": length_from_si(self.residual, unit), "detail": self.render(unit)}
 
 
 @dataclass(frozen=True)
@@ -96,8 +167,9 @@ def _angle(u, v) -> float:
     return math.acos(c)
 
 
-def _verdict(residual: float, angle: float, detail: str, length_tol: float, angle_tol: float) -> Verdict:
-    return Verdict(residual <= length_tol and angle <= angle_tol, residual, angle, detail)
+def _verdict(residual: float, angle: float, findings: tuple[Finding, ...] | list[Finding], length_tol: float,
+             angle_tol: float) -> Verdict:
+    return Verdict(residual <= length_tol and angle <= angle_tol, residual, angle, tuple(findings))
 
 
 def _orientation(g: _Geom | Direction) -> np.ndarray:
@@ -150,16 +222,16 @@ def evaluate(relation: Relation, world: World, length_tol: float = RELATION_LENG
     if kind == "AND":
         vs = [evaluate(a, world, length_tol, angle_tol) for a in relation.args]
         return Verdict(all(v.holds for v in vs), max(v.residual for v in vs), max(v.angle for v in vs),
-                       "; ".join(v.detail for v in vs if not v.holds))
+                       tuple(f for v in vs if not v.holds for f in v.findings))
     if kind == "OR":
         vs = [evaluate(a, world, length_tol, angle_tol) for a in relation.args]
         best = min(vs, key=lambda v: (not v.holds, v.residual, v.angle))
-        return Verdict(any(v.holds for v in vs), best.residual, best.angle, best.detail)
+        return Verdict(any(v.holds for v in vs), best.residual, best.angle, best.findings)
     if kind == "NOT":
         inner = evaluate(relation.args[0], world, length_tol, angle_tol)
         if inner.holds:
-            return Verdict(False, length_tol, 0.0, f"{relation.args[0]} holds")
-        return Verdict(True, 0.0, 0.0, "")
+            return Verdict(False, length_tol, 0.0, (_finding(relation.args[0], " holds"),))
+        return Verdict(True, 0.0, 0.0)
     if kind == "ALMOST":
         inner_rel = relation.args[0]
         tol = float(relation.value)
@@ -174,13 +246,13 @@ def evaluate(relation: Relation, world: World, length_tol: float = RELATION_LENG
     if kind in ("FACING+", "FACING-"):
         u, v = _orientation(args[0]), _orientation(args[1])
         ang = _angle(u, v if kind == "FACING+" else -v)
-        return _verdict(0.0, ang, f"orientation off by {math.degrees(ang):.4g} deg", length_tol, angle_tol)
+        return _verdict(0.0, ang, [_finding(f"orientation off by {math.degrees(ang):.4g} deg")], length_tol, angle_tol)
     if kind in ("AGAINST", "ALIGNED+", "ALIGNED-", "ALIGNED&CENTERED"):
         return _planar(kind, args[0], args[1], length_tol, angle_tol)
     if kind == "OVERLAPS":
         a, b = _face(args[0], kind), _face(args[1], kind)
         gap = _polygon_gap(a, b)
-        return _verdict(gap, 0.0, f"faces apart by {gap:.4g} m" if gap else "", length_tol, angle_tol)
+        return _verdict(gap, 0.0, [_finding("faces apart by ", gap)] if gap else [], length_tol, angle_tol)
     if kind == "CONTACT":
         return _contact(args[0], args[1], world, length_tol)
     if kind in ORDER_RELATIONS or kind in WEAK_RELATIONS:
@@ -193,13 +265,14 @@ def evaluate(relation: Relation, world: World, length_tol: float = RELATION_LENG
             # WEAK-LEFT-OF: A's leftmost part left of B's leftmost part.
             miss = (a[0][axis] - b[0][axis]) if sense < 0 else (b[1][axis] - a[1][axis])
         miss = max(0.0, float(miss))
-        return _verdict(miss, 0.0, f"misses by {miss:.4g} m" if miss else "", length_tol, angle_tol)
+        return _verdict(miss, 0.0, [_finding("misses by ", miss)] if miss else [], length_tol, angle_tol)
     if kind == "BETWEEN":
         p, a, b = (g.frame.translation for g in args)
         ab = b - a
         t = float(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300))
         miss = max(0.0, -t, t - 1.0) * float(np.linalg.norm(ab))
-        return _verdict(miss, 0.0, f"projects {miss:.4g} m outside the segment" if miss else "", length_tol, angle_tol)
+        return _verdict(miss, 0.0, [_finding("projects ", miss, " outside the segment")] if miss else [],
+                        length_tol, angle_tol)
     raise LamaModelError(f"{kind} cannot be checked on a state by this release", relation.span)
 
 
@@ -211,36 +284,36 @@ def _planar(kind: str, a: _Geom, b: _Geom, length_tol: float, angle_tol: float) 
         ang = _angle(fa.normal, target)
         dist = abs(float(np.dot(n, fa.center - fb.center)))
         res = dist
-        detail = [f"off the plane by {dist:.4g} m"] if dist > length_tol else []
+        findings = [_finding("off the plane by ", dist)] if dist > length_tol else []
         if kind == "AGAINST":
             gap = _polygon_gap(fa, fb)
             res = max(res, gap)
             if gap > 0:
-                detail.append(f"faces do not overlap (apart by {gap:.4g} m)")
+                findings.append(_finding("faces do not overlap (apart by ", gap, ")"))
         if kind == "ALIGNED&CENTERED":
             d = fa.center - fb.center
             lateral = float(np.linalg.norm(d - np.dot(d, n) * n))
             res = max(res, lateral)
             if lateral > length_tol:
-                detail.append(f"centres {lateral:.4g} m off the normal line")
+                findings.append(_finding("centres ", lateral, " off the normal line"))
         if ang > angle_tol:
-            detail.append(f"normals off by {math.degrees(ang):.4g} deg")
-        return _verdict(res, ang, "; ".join(detail), length_tol, angle_tol)
+            findings.append(_finding(f"normals off by {math.degrees(ang):.4g} deg"))
+        return _verdict(res, ang, findings, length_tol, angle_tol)
     side, face = (fa, fb) if isinstance(fa, CurvedSide) else (fb, fa)
     if isinstance(side, CurvedSide) and isinstance(face, Face):
         if kind != "AGAINST":
             raise LamaModelError(f"expected {kind} between two faces or two cylinders, found a SIDE and a face", a.ref.span)
         ang = abs(math.pi / 2 - _angle(side.axis, face.normal))
         dist = abs(float(np.dot(face.normal, side.frame.translation - face.center)) - side.radius)
-        detail = []
+        findings = []
         if dist > length_tol:
-            detail.append(f"axis {dist:.4g} m from a radius off the face")
+            findings.append(_finding("axis ", dist, " from a radius off the face"))
         if ang > angle_tol:
-            detail.append(f"axis off parallel by {math.degrees(ang):.4g} deg")
+            findings.append(_finding(f"axis off parallel by {math.degrees(ang):.4g} deg"))
         if not faces_overlap(CurvedSide(side.name, Frame.identity(), side.radius, side.half_length), face, side.frame):
-            detail.append("the contact line is off the face")
+            findings.append(_finding("the contact line is off the face"))
             dist = max(dist, 2 * length_tol)
-        return _verdict(dist, ang, "; ".join(detail), length_tol, angle_tol)
+        return _verdict(dist, ang, findings, length_tol, angle_tol)
     if kind in ("ALIGNED+", "ALIGNED-"):
         ca, fra = _cylinder(a)
         cb, frb = _cylinder(b)
@@ -248,7 +321,8 @@ def _planar(kind: str, a: _Geom, b: _Geom, length_tol: float, angle_tol: float) 
         ang = _angle(fra.axis(2), axis if kind == "ALIGNED+" else -axis)
         d = fra.translation - frb.translation
         lateral = float(np.linalg.norm(d - np.dot(d, axis) * axis))
-        return _verdict(lateral, ang, f"axes {lateral:.4g} m apart" if lateral > length_tol else "", length_tol, angle_tol)
+        return _verdict(lateral, ang, [_finding("axes ", lateral, " apart")] if lateral > length_tol else [],
+                        length_tol, angle_tol)
     raise LamaModelError(f"expected faces or cylinders in {kind}, found {a.ref} and {b.ref}", a.ref.span)
 
 
@@ -284,20 +358,20 @@ def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, p
             t = (z - s) / cos_axis if abs(cos_axis) > 1e-12 else 0.0
             d = inv.apply(pf.translation + t * pf.axis(2))[:2]
             lateral = max(lateral, float((normals @ d).max()))
-    detail = []
+    findings = []
     res = max(0.0, lateral - clearance)
     if clearance <= 0:
         res = max(res, -clearance + length_tol * 2)
-        detail.append(f"the peg's radius is not below the hole's (by {-clearance:.4g} m)")
+        findings.append(_finding("the peg's radius is not below the hole's (by ", -clearance, ")"))
     elif lateral > clearance + length_tol:
-        detail.append(f"the peg's axis is {lateral:.4g} m towards the bore's wall, beyond the clearance {clearance:.4g} m")
+        findings.append(_finding("the peg's axis is ", lateral, " towards the bore's wall, beyond the clearance ", clearance))
     if partly and fraction is None:
         if overlap <= length_tol:
             res = max(res, length_tol * 2 - overlap)
-            detail.append("the peg is not in the hole")
+            findings.append(_finding("the peg is not in the hole"))
         elif overlap >= full - length_tol:
             res = max(res, overlap - full + 2 * length_tol)
-            detail.append("the peg is all the way in, not partly")
+            findings.append(_finding("the peg is all the way in, not partly"))
     else:
         # Depth is judged to the manipulator's resolution: it cannot place the
         # peg more finely, and a pushed peg rests that close to the bottom.
@@ -305,9 +379,9 @@ def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, p
         miss = max(0.0, abs(overlap - want) - max(0.0, world.manipulator.resolution - length_tol))
         res = max(res, miss)
         if miss > length_tol:
-            detail.append(f"inserted {overlap:.4g} m of {want:.4g} m")
+            findings.append(_finding("inserted ", overlap, " of ", want))
     # The tilt the bore allows is already bounded by the lateral check above.
-    return _verdict(res, ang, "; ".join(detail), length_tol, math.inf)
+    return _verdict(res, ang, findings, length_tol, math.inf)
 
 
 def _bounds(g: _Geom) -> np.ndarray:
@@ -325,8 +399,8 @@ def _contact(a: _Geom, b: _Geom, world: World, length_tol: float) -> Verdict:
 
     d = distance(solid(a), solid(b))
     if d < -OVERLAP_EPS:
-        return Verdict(False, -d, 0.0, f"{a.ref} and {b.ref} interpenetrate by {-d:.4g} m")
+        return Verdict(False, -d, 0.0, (_finding(f"{a.ref} and {b.ref} interpenetrate by ", -d),))
     gap = max(0.0, d)
-    return _verdict(gap, 0.0, f"{gap:.4g} m apart" if gap > length_tol else "", length_tol, math.inf)
+    return _verdict(gap, 0.0, [_finding(gap, " apart")] if gap > length_tol else [], length_tol, math.inf)
 
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from lama.constraints.evaluate import evaluate
+from lama.constraints.evaluate import evaluate, relation_text
 from lama.constraints.relations import ORDER_RELATIONS, WEAK_RELATIONS, Ref, Relation
 from lama.errors import LamaModelError, LamaPlanningError
 from lama.geometry.decompose import decompose
@@ -251,7 +251,8 @@ def build_world(cell: CellSpec, parts: dict[str, Part]) -> tuple[World, dict]:
             verdict = evaluate(rel, world)
             if not verdict.holds:
                 raise NoPlacement(
-                    f"the pose found for {spec.part} does not satisfy {rel}: {verdict.detail}",
+                    f"the pose found for {spec.part} does not satisfy {relation_text(rel, cell.unit)}: "
+                    f"{verdict.render(cell.unit)}",
                     spec.part, report["support"], None, (), spec.span,
                 )
         reports[spec.part] = report
