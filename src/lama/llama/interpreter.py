@@ -82,7 +82,7 @@ from lama.sim.protocol import (
     MotionResult,
     NoneOf,
 )
-from lama.units import WRAPPERS, Dimension
+from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION, WRAPPERS, Dimension
 
 #: Steps (evaluations of compound forms) a run may take by default.
 DEFAULT_MAX_STEPS = 1_000_000
@@ -589,7 +589,8 @@ class Interpreter:
                 self._manipulator_axis(other_axis, None, t.span)
                 target = fsign * value
                 if other_axis in comply and comply[other_axis] != target:
-                    raise self._fault(f"expected one force for {other_axis} to hold, found {comply[other_axis]} and {target}", t.span)
+                    raise self._fault(f"expected one force for {other_axis} to hold, found {comply[other_axis]:.6g} N "
+                                      f"and {target:.6g} N", t.span)
                 comply[other_axis] = target
         return AxisMotion(world, displacement, direction, guard, push), axis, sign
 
@@ -611,7 +612,10 @@ class Interpreter:
         try:
             result = self.backend.execute(command)
         except MotionRejected as e:
-            raise self._fault(f"{self.backend.name} refused {_short(node)}: {e.message}", node.span) from None
+            via = next((f" ({local_axis} of LOCAL-REFF is {m.axis} of the manipulator)" for m, local_axis, _ in parts
+                        if m.axis == e.axis and local_axis != e.axis), "")
+            raise self._fault(f"{self.backend.name} refused {_short(node)}: {_rejection_text(e, self.unit)}{via}",
+                              node.span) from None
         displacements = {}
         for local_axis in N.AXES:
             world, sign = (local_axis, 1) if local is None else local.to_manipulator(local_axis)
@@ -662,6 +666,23 @@ class Interpreter:
 def _short(node) -> str:
     text = expression_text(node)
     return text if len(text) <= 70 else text[:67] + "..."
+
+
+def _rejection_text(e: MotionRejected, unit: str) -> str:
+    """A backend's refusal in the program's unit (LANGUAGE.md 2: printing
+    converts back to the file's unit): a target beyond an axis's range, whose
+    limits and target the backend gives in SI, with lengths in ``unit`` and
+    rotations in radians (what a plain number on a rotation means); any other
+    refusal as the backend words it."""
+    if e.axis is None or e.limits is None or e.target is None:
+        return e.message
+    if N.canonical_axis(e.axis) in N.LENGTH_AXES:
+        k, u = 1.0 / LENGTH_UNITS[unit], UNIT_ABBREVIATION[unit]
+    else:
+        k, u = 1.0, "rad"
+    lo, hi = e.limits
+    return (f"expected {e.axis} to stay within {lo * k + 0.0:.6g}..{hi * k + 0.0:.6g} {u}, "
+            f"found a target of {e.target * k + 0.0:.6g} {u}")
 
 
 def run_program(program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions()) -> RunResult:
