@@ -294,3 +294,37 @@ def test_lama_run_says_a_refused_motion_in_inches(tmp_path, capsys):
     assert main(["run", str(f), "--cell", str(example_path("inoue", "cell.lama"))]) == 1
     out = capsys.readouterr().out
     assert "found a target of 99.15 in" in out
+
+
+# --- lama grasp, lama path: reports in the cell's unit --------------------------------------
+
+#: A block beside a post: grasped from above, carried over the post.
+BESIDE_POST = """\
+(OBJECT (TYPE RECT) (X {1}) (Y {0.5}) (Z {1}) (NAME BLOCK-BODY))
+(PART BLOCK BLOCK-BODY)
+(TABLE (X {24}) (Y {24}))
+(OBSTACLE POST (TYPE RECT) (X {1}) (Y {1}) (Z {3}) (AT {2} 0 {1.5}))
+(PLACE BLOCK (AT 0 0 {0.5}))
+"""
+
+
+def test_the_grasp_and_path_reports_speak_the_cells_unit():
+    from lama.grasp.report import grasp_report
+    from lama.paths.report import path_report
+
+    grasp, path = {}, {}
+    for unit in SCALE:
+        world = world_from(in_unit(BESIDE_POST, unit))
+        grasp[unit] = grasp_report(world, "BLOCK", unit)
+        path[unit] = path_report(world, "BLOCK", Frame.translation_only((4 * INCH, 0.0, 0.5 * INCH)), unit)
+    for unit, u in (("INCH", "in"), ("MM", "mm")):
+        (gdoc, gtext), (pdoc, ptext) = grasp[unit], path[unit]
+        assert gtext.startswith(f"grasps of BLOCK at its initial position ({u}; angles rad)")
+        assert f" {u}^2" in gtext and f"opening {gdoc['chosen']['opening']:.4g} {u}" in gtext
+        assert ptext.startswith(f"path of BLOCK (lengths in {u}, R in radians)") and pdoc["ok"]
+        assert f"{pdoc['path']['length']:.4g} {u}" in ptext
+        assert not lengths_in_metres(gtext) and not lengths_in_metres(ptext)
+    assert grasp["INCH"][0]["chosen"]["opening"] == pytest.approx(0.51)
+    assert grasp["MM"][0]["chosen"]["opening"] == pytest.approx(25.4 * 0.51)
+    assert grasp["MM"][0]["chosen"]["legal_area"] == pytest.approx(25.4 ** 2 * grasp["INCH"][0]["chosen"]["legal_area"])
+    assert path["MM"][0]["path"]["length"] == pytest.approx(25.4 * path["INCH"][0]["path"]["length"], rel=1e-6)
