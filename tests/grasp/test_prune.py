@@ -284,6 +284,30 @@ def test_reach_and_opening_are_limits_with_evidence():
     assert lowest == pytest.approx(0.2 * IN)  # the hand's origin (the tips) at 0.7 in and up
 
 
+def test_without_a_reach_the_table_and_the_default_height_bound_the_hand():
+    """No REACH: the hand's origin stays over the table and at most 12 in above it
+    (World.reach_box, the path planner's reach too).  A post 12.5 in tall is
+    gripped from above with the wrist clear of its top (tips 11.75 in up and
+    higher) and no higher than 12 in; the hand at a grasp agrees."""
+    text = """(UNITS INCH)
+(OBJECT (TYPE RECT) (X 0.6) (Y 0.6) (Z 12.5) (NAME SHAFT))
+(PART POST SHAFT)
+(MANIPULATOR LITTLE-ROBOT)
+(TABLE (X 24) (Y 24))
+(PLACE POST (AT 0 0 6.25))
+"""
+    w = world_from(text)
+    assert w.reach_box() == ((-12 * IN, -12 * IN, 0.0), (12 * IN, 12 * IN, 12 * IN))
+    op = Operation("POST")
+    x = legal_grasps(w, op).result("SHAFT LGSET X/+Z")
+    assert [r.reason for r in x.rulings()] == [COLLISION, REACH]
+    # the shaft's frame is 6.25 in up: tips from 11.75 in (the wrist over the top) to 12 in
+    assert x.legal.same_set_as(_boxes(((-0.3, 5.5), (0.3, 5.75))))
+    tester = HandTester(w, op, x.gset)
+    assert tester.test((0.0, 5.7 * IN)).legal
+    assert ("INITIAL", "REACH", "") in tester.test((0.0, 5.8 * IN)).hits
+
+
 def test_a_motion_rules_out_what_the_hand_sweeps_into():
     """IV.2: legal at both ends, ruled out along the straight motion between."""
     text = """(UNITS INCH)

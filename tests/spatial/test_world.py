@@ -85,3 +85,11 @@ def test_the_hand_with_its_load_sweeps_over_every_intermediate_pose():
         for piece in pieces:
             pts = pose.apply(piece.vertices)
             assert any(np.all(c.contains(pts, tol=1e-12)) for c in cover)
+
+
+def test_the_reach_box_is_the_declared_reach_else_the_table_up_to_twelve_inches():
+    declared = World(Manipulator(reach=((-0.1, -0.2, 0.01), (0.1, 0.2, 0.3))), Table(), None, {}, {})
+    assert declared.reach_box() == ((-0.1, -0.2, 0.01), (0.1, 0.2, 0.3))
+    default = World(Manipulator(), Table(x=10 * INCH, y=8 * INCH), None, {}, {})
+    lo, hi = default.reach_box()
+    assert lo == pytest.approx((-5 * INCH, -4 * INCH, 0.0)) and hi == pytest.approx((5 * INCH, 4 * INCH, 12 * INCH))

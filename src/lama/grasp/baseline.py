@@ -21,7 +21,8 @@ pruning rules.  The same notion of legality as :mod:`lama.grasp.prune`:
 - no solid of the cell overlaps the hand by more than
   :data:`lama.tolerances.OVERLAP_EPS` (coal's signed distance; touching is
   allowed);
-- the hand's origin lies in the REACH box, the width in the MAX-OPENING;
+- the hand's origin lies in the reach box
+  (:meth:`lama.spatial.world.World.reach_box`), the width in the MAX-OPENING;
 - no finger is over a hole's mouth: the fingers, thickened towards the part by
   the clearance and MOUTH_DEPTH, meet no hole inside the gripped primitive.
 
@@ -176,10 +177,10 @@ class HandTester:
                     hits.append((name, other, ""))
             if disp is not None:
                 continue
-            reach = self.manipulator.reach
-            if self.options.reach and reach is not None:
+            if self.options.reach:
+                lo, hi = self.world.reach_box()
                 o = frame.translation
-                if np.any(o < np.asarray(reach[0]) - 1e-12) or np.any(o > np.asarray(reach[1]) + 1e-12):
+                if np.any(o < np.asarray(lo) - 1e-12) or np.any(o > np.asarray(hi) + 1e-12):
                     hits.append((name, "REACH", ""))
             if self.mouths:
                 fingers = Solid.from_polyhedra("FINGERS", [("F", p.transformed(frame)) for p in self.thick])

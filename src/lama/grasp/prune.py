@@ -57,7 +57,9 @@ Beyond the thesis:
   under a gripped surface is a *mouth*, and each mouth rules out every grasp
   that puts a finger over it: a finger thickened towards the part by the
   clearance and MOUTH_DEPTH would meet it.
-- Reach: the hand's origin must lie in the manipulator's REACH box; the
+- Reach: the hand's origin must lie in the manipulator's reach box
+  (:meth:`lama.spatial.world.World.reach_box`: the REACH, else the table's
+  extent up to the default reach height, as the path planner has it); the
   opening must not exceed its MAX-OPENING.
 - Motions (IV.2): for a straight translation of the part in the hand, the
   hand's volumes are also swept along the path
@@ -118,7 +120,7 @@ positive cylinder's fine polygon, within CYLINDER_SAGITTA of the true one).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -160,7 +162,8 @@ class GraspOptions:
 
     ``clearance``: how far each finger stands open beyond its face (metres;
     None: the manipulator's accuracy).  ``holes``: rule out fingers over hole
-    mouths (VII.2).  ``reach``: apply the manipulator's REACH box.
+    mouths (VII.2).  ``reach``: apply the manipulator's reach box
+    (:meth:`lama.spatial.world.World.reach_box`).
     ``z_rotation_only``: tailor the grasp sets to a hand that turns about the
     vertical only (IV.5); None decides from the manipulator's axes.
     ``uncertainty``: account for the poses the cell declares uncertain (IV.2):
@@ -1006,8 +1009,9 @@ def prune(
                 finger_out.extend(ruled)
     finger_legal = _minus(before, finger_out)
     wrist_legal = _minus(before, wrist_out)
-    if not moving and options.reach and manipulator.reach is not None:
-        reachable = reach_set(gset, gframe, manipulator.reach, bounds)
+    if not moving and options.reach:
+        reach = (world if manipulator is world.manipulator else replace(world, manipulator=manipulator)).reach_box()
+        reachable = reach_set(gset, gframe, reach, bounds)
         unreachable = before.difference(reachable)
         if not _nothing_removed(unreachable, before):
             rulings.append(Ruling(stage, REACH, "HAND", "REACH", "", None, unreachable))

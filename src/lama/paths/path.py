@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Iterator
 import numpy as np
 
 from lama.geometry.frame import Frame, rot_z
-from lama.paths.tolerances import ANGLE_EPS, DEFAULT_REACH_HEIGHT, POSE_EPS, R_LIMITS
+from lama.paths.tolerances import ANGLE_EPS, POSE_EPS, R_LIMITS
 from lama.tolerances import DIRECTION_EPS
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -101,7 +101,8 @@ class Reach:
 
     From the cell's ``(REACH (xmin ymin zmin) (xmax ymax zmax))``, or, when it
     gives none, the table's extent in x and y and 0 to
-    :data:`~lama.paths.tolerances.DEFAULT_REACH_HEIGHT` in z; R in
+    :data:`~lama.spatial.world.DEFAULT_REACH_HEIGHT` in z
+    (:meth:`lama.spatial.world.World.reach_box`); R in
     :data:`~lama.paths.tolerances.R_LIMITS`.
     """
 
@@ -111,12 +112,8 @@ class Reach:
 
     @classmethod
     def of(cls, world: "World") -> "Reach":
-        m = world.manipulator
-        if m.reach is not None:
-            lo, hi = m.reach
-            return cls(tuple(float(v) for v in lo), tuple(float(v) for v in hi))
-        t = world.table
-        return cls((-t.x / 2.0, -t.y / 2.0, 0.0), (t.x / 2.0, t.y / 2.0, DEFAULT_REACH_HEIGHT))
+        """The world's reach box (:meth:`lama.spatial.world.World.reach_box`) and :data:`R_LIMITS`."""
+        return cls(*world.reach_box())
 
     def violations(self, pose: HandPose) -> tuple[str, ...]:
         """Which axes of ``pose`` are out of reach: e.g. ``("Z above 0.3048 m",)``."""

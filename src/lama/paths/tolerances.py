@@ -32,9 +32,6 @@ ANGLE_EPS = _tolerances.PATH_ANGLE_EPS  # see lama.tolerances
 #: "spins through" the limit and R is interpolated linearly.
 R_LIMITS = (-math.pi, math.pi)
 
-#: The reach in z of a manipulator whose cell gives no REACH (defined once, in
-#: :mod:`lama.spatial.world`, for the planner and every backend).
-DEFAULT_REACH_HEIGHT = _world.DEFAULT_REACH_HEIGHT
 #: The hand's start when the cell gives none (see :mod:`lama.spatial.world`).
 DEFAULT_START_HEIGHT = _world.DEFAULT_START_HEIGHT
 
@@ -112,7 +109,6 @@ __all__ = [
     "ANGLE_EPS",
     "CONTACT_RANGE_EPS",
     "CONTACT_RANGE_STEPS",
-    "DEFAULT_REACH_HEIGHT",
     "DEFAULT_START_HEIGHT",
     "DEFAULT_SEED",
     "GRIP_HEIGHT_FRACTION",

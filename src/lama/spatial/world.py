@@ -282,6 +282,19 @@ class World:
         out.update(self.parts)
         return out
 
+    def reach_box(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """The box ``((xmin, ymin, zmin), (xmax, ymax, zmax))`` (metres, table frame)
+        the hand's origin can reach: the manipulator's REACH when the cell
+        declares one, else the table's extent in x and y and 0 to
+        :data:`DEFAULT_REACH_HEIGHT` in z (LANGUAGE.md 4) -- the one reach of the
+        grasp pruning (thesis IV.4: "reach limitations on the manipulator"), the
+        path planner and every backend."""
+        if self.manipulator.reach is not None:
+            lo, hi = self.manipulator.reach
+            return tuple(float(v) for v in lo), tuple(float(v) for v in hi)
+        t = self.table
+        return (-t.x / 2.0, -t.y / 2.0, 0.0), (t.x / 2.0, t.y / 2.0, DEFAULT_REACH_HEIGHT)
+
 
 def hand_with_load(world: World, hand_pose: Frame, opening: float | None = None) -> tuple:
     """The hand and everything attached to it, as convex pieces in the hand's frame.
