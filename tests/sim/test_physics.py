@@ -26,11 +26,11 @@ from lama.sim.physics import (  # noqa: E402
     CONTROL_PERIOD,
     PhysicsBackend,
     PhysicsOptions,
-    _box_shape,
     cylinder_depth,
     inoue_start,
     polytope_depth,
 )
+from lama.sim.physics.penetration import _box_shape, _cylinder_overlap  # noqa: E402
 from lama.sim.protocol import AxisMotion, ForceTest, ManipulatorBackend, MotionCommand, MotionRejected, Termination  # noqa: E402
 from tests._shared import world_from
 
@@ -127,12 +127,19 @@ def test_cylinder_depth_matches_analytic_overlaps():
     assert cylinder_depth([0, 0, 0], [1, 0, 0], 1.0, 2.0, box.vertices + [0, 2.01, 0], box.normals, box.edges) == 0.0
 
 
+def _fibonacci_sphere(n: int) -> np.ndarray:
+    """``n`` unit vectors spread evenly over the sphere (a Fibonacci lattice)."""
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    phi = k * math.pi * (3.0 - math.sqrt(5.0))
+    rho = np.sqrt(1.0 - z * z)
+    return np.column_stack([rho * np.cos(phi), rho * np.sin(phi), z])
+
+
 def test_cylinder_depth_lies_between_the_deepest_point_and_a_dense_search():
     """The depth never understates the true one, which is at least the deepest
     point of the cylinder inside the box (a lower bound from sampled points), and
     is no worse than a dense search of directions (an upper bound)."""
-    from lama.sim.physics import _cylinder_overlap, _fibonacci_sphere
-
     rng = np.random.default_rng(7)
     box = _box_shape((2.0, 2.0, 2.0))
     U = _fibonacci_sphere(100_000)
@@ -229,7 +236,7 @@ def block_on_table():
 def test_a_part_gripped_on_its_support_comes_to_rest_reading_minus_its_weight(block_on_table):
     # Seed 0's hand offset (35 um in x) makes the first finger push the block
     # across the table before the second meets it: with pads of a constant 0.9999
-    # impedance it then rocked in the grip for ever (lama.sim.physics, "The pads").
+    # impedance it then rocked in the grip for ever (lama.sim.physics.holds, "The pads").
     b = PhysicsBackend(block_on_table, seed=0, start={"Z": 0.3 * INCH, "G": 1.02 * INCH},
                        options=PhysicsOptions(sensor_noise=False, penetration_every=0))
     res = move(b, "G", -0.1 * INCH, guard=ForceTest("GFORCE", "<", 5.0))

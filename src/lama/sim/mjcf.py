@@ -105,7 +105,7 @@ CONTACT_SOLIMP = (0.9999, 0.9999, 1e-6)
 #: gripped 1.6 g pin sinks ~200 um into the fingers at dmax 0.99 and ~2 um at
 #: 0.9999 (PHYSICS.md); a constant 0.9999 let a pad pressing on something heavy
 #: sink only nanometres, so its flat contacts flickered and a block gripped on
-#: the table never came to rest (lama.sim.physics, "The pads").
+#: the table never came to rest (lama.sim.physics.holds, "The pads").
 GRIP_SOLIMP = (0.9, 0.9999, 2e-6)
 #: Contact margin, metres: contacts only where solids touch.
 CONTACT_MARGIN = 0.0

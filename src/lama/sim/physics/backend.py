@@ -1,0 +1,438 @@
+"""The physical backend: :class:`PhysicsBackend`, its options and what its seed draws.
+
+:class:`PhysicsBackend` is a :class:`lama.sim.protocol.ManipulatorBackend` over
+the model of :mod:`lama.sim.mjcf`, run by the controller of
+:mod:`lama.sim.physics.controller`, holding parts by the models of
+:mod:`lama.sim.physics.holds` and measuring penetration by
+:mod:`lama.sim.physics.penetration`.  This module builds it (the sampled
+errors, the true start, the model, the start's grasps, the settling) and
+gives the protocol's views.
+
+Positioning error (the manipulator's ACCURACY and RESOLUTION, thesis I.1): each
+of X, Y and Z has a constant error sampled uniformly within the ACCURACY: the
+hand really is at its commanded position plus that error (the start too, with
+what it holds).  Targets are rounded to the RESOLUTION, and positions are read
+through encoders of that resolution (a rotation's resolution is the
+RESOLUTION over :data:`ROTATION_RADIUS`).  R, G and the vise have no offset.
+
+Uncertainty of the parts (LANGUAGE.md 4: "physical runs sample inside it"):
+each part's declared UNCERTAINTY is sampled uniformly: a displacement within
+POSITION along each table axis and a rotation within ANGLE about the vertical
+(and within TILT about x and y) through the part's origin.  A part resting on
+something keeps its support (its z error and tilt are 0).  A part clamped in the
+vise carries the vise with it (the jaws keep it square: the sampled error moves
+the whole vise and what it clamps).  A part held in the hand is not sampled
+(the hand's positioning error moves it).
+
+The start: the parts held by the HAND are gripped and those held by the VISE
+clamped as :mod:`lama.sim.physics.holds` says, and the cell is simulated for
+:data:`~lama.sim.physics.constants.SETTLE_TIME` before the first motion.
+
+The final state: :attr:`PhysicsBackend.world` is the cell now (parts at their
+simulated poses, what the hand and the vise hold attached), for
+:func:`lama.constraints.evaluate.evaluate`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from types import MappingProxyType
+from typing import Mapping
+
+import mujoco
+import numpy as np
+
+from lama.errors import LamaModelError
+from lama.geometry.frame import Frame, rot_x, rot_y, rot_z
+from lama.sim import mjcf
+from lama.sim.physics.constants import (
+    AXES,
+    CLAMP_FORCE,
+    CONTROL_PERIOD,
+    GRIP_FORCE,
+    ROTATION_RADIUS,
+    ROTATIONS,
+    SENSOR_BIAS_FORCE,
+    SENSOR_BIAS_TORQUE,
+    SETTLE_RAMP,
+    SETTLE_TIME,
+    SPEED_FREE,
+    SPEED_GUARDED,
+    STALL_TIME,
+    TRANSLATIONS,
+)
+from lama.sim.physics.controller import Controller, TickSample
+from lama.sim.physics.holds import Holds, held_width
+from lama.sim.physics.penetration import PenetrationMeter, PenetrationReport
+from lama.sim.protocol import Forces, ManipulatorViews, MotionRejected
+from lama.spatial.world import Placed, World
+from lama.units import INCH
+from lama.tolerances import OVERLAP_EPS
+
+
+@dataclass(frozen=True)
+class PhysicsOptions:
+    """Every knob of a physical run (defaults: :mod:`lama.sim.physics.constants`).
+
+    ``grasp`` (the hand): ``"friction"``, ``"weld"`` or ``"rigid"``; ``clamp``
+    (the vise): ``"friction"`` or ``"weld"`` (:mod:`lama.sim.physics.holds`).  ``sample_uncertainty``,
+    ``positioning_error``, ``sensor_noise``: switch the sampled errors off for
+    tests on nominal geometry.  ``penetration_every``: control ticks between
+    penetration measurements (1: every tick; 0: never).  ``record``: keep a
+    :class:`TickSample` per control tick of the last motion
+    (:attr:`PhysicsBackend.trace`).
+    """
+
+    grasp: str = "friction"
+    clamp: str = "weld"
+    grip_force: float = GRIP_FORCE
+    clamp_force: float = CLAMP_FORCE
+    sample_uncertainty: bool = True
+    positioning_error: bool = True
+    sensor_noise: bool = True
+    stall_time: float = STALL_TIME
+    penetration_every: int = 1
+    speed_free: float = SPEED_FREE
+    speed_guarded: float = SPEED_GUARDED
+    record: bool = False
+
+    def __post_init__(self):
+        if self.grasp not in ("friction", "weld", "rigid"):
+            raise ValueError(f"expected a grasp model of friction, weld or rigid, found {self.grasp}")
+        if self.clamp not in ("friction", "weld"):
+            raise ValueError(f"expected a clamp model of friction or weld, found {self.clamp}")
+        if self.penetration_every < 0:
+            raise ValueError("expected penetration_every >= 0")
+
+
+@dataclass(frozen=True)
+class SampledErrors:
+    """What a run's seed drew: the hand's X Y Z offsets (metres), the wrist sensor's
+    bias (fx fy fz tx ty tz), each sampled part's pose error (a world-to-world
+    frame applied to its nominal pose) and the vise's."""
+
+    hand: tuple[float, float, float]
+    sensor_bias: tuple[float, ...]
+    parts: Mapping[str, Frame]
+    vise: Frame
+
+    def __post_init__(self):
+        object.__setattr__(self, "parts", MappingProxyType(dict(self.parts)))
+
+
+class PhysicsBackend(Controller, Holds, ManipulatorViews):
+    """The Little Robot simulated in MuJoCo (see :mod:`lama.sim.physics`).
+
+    ``world`` is the cell as the program believes it (parts held by the HAND
+    start gripped, by the VISE clamped); ``seed`` draws every error of the run
+    (:class:`SampledErrors`); ``start`` gives the commanded axis positions
+    (default :func:`lama.sim.mjcf.default_start`).
+    """
+
+    def __init__(self, world: World, seed: int, start: Mapping[str, float] | None = None,
+                 options: PhysicsOptions = PhysicsOptions()):
+        self._options = options
+        self._rng = np.random.default_rng(seed)
+        self._seed = seed
+        self._nominal = world
+        m = world.manipulator
+        self._manipulator = m
+        self._axes = tuple("R" if a == "RZ" else a for a in m.axes)
+        self._limits = mjcf.axis_limits(world)
+        commanded = mjcf.default_start(world)
+        for k, v in dict(start or {}).items():
+            key = "R" if k == "RZ" else k
+            if key not in commanded:
+                raise LamaModelError(f"expected a start position of an axis ({' '.join(commanded)}), found {k}")
+            commanded[key] = float(v)
+        self._errors = self._sample(world)
+        true_world, true_start = self._true_start(world, commanded)
+        self._world0 = true_world
+        width = held_width(true_world, true_start, m)
+        if width is not None:
+            true_start["G"] = width
+        xml = mjcf.model_xml(true_world, true_start)
+        self._xml = xml
+        self._model = mujoco.MjModel.from_xml_string(xml)
+        self._data = mujoco.MjData(self._model)
+        self._nstep = max(1, int(round(CONTROL_PERIOD / self._model.opt.timestep)))
+        self._index()
+        self._time = 0.0
+        self._tick_count = 0
+        self._held: set[str] = set()
+        self._clamped: set[str] = set()
+        self._slipping: set[str] = set()
+        self._calm: dict[str, int] = {}
+        self._clamp_welded: dict[str, float] = {}  # part -> the squeeze it was clamped with
+        self._trace: list[TickSample] = []
+        self._setpoint = {a: true_start[a] for a in AXES}
+        self._forces = Forces()
+        self._start_grasps(true_world, true_start)
+        self._check_clear()
+        self._settle()
+
+    # --- setup ------------------------------------------------------------------------------
+    def _sample(self, world: World) -> SampledErrors:
+        rng = self._rng
+        opt = self._options
+        acc = self._manipulator.accuracy if opt.positioning_error else 0.0
+        hand = tuple(float(rng.uniform(-acc, acc)) if acc > 0 else 0.0 for _ in range(3))
+        if opt.sensor_noise:
+            bias = tuple(float(rng.uniform(-SENSOR_BIAS_FORCE, SENSOR_BIAS_FORCE)) for _ in range(3)) + tuple(
+                float(rng.uniform(-SENSOR_BIAS_TORQUE, SENSOR_BIAS_TORQUE)) for _ in range(3))
+        else:
+            bias = (0.0,) * 6
+        parts: dict[str, Frame] = {}
+        vise = Frame.identity()
+        for name in sorted(world.parts):
+            placed = world.parts[name]
+            u = placed.uncertainty
+            if not opt.sample_uncertainty or placed.holder == "HAND" or placed.holder not in (None, "VISE"):
+                continue
+            if u.position == 0.0 and u.angle == 0.0 and u.tilt == 0.0:
+                continue
+            resting = placed.holder is None
+            d = np.array([rng.uniform(-u.position, u.position) if u.position > 0 else 0.0 for _ in range(3)])
+            yaw = float(rng.uniform(-u.angle, u.angle)) if u.angle > 0 else 0.0
+            tx = float(rng.uniform(-u.tilt, u.tilt)) if u.tilt > 0 else 0.0
+            ty = float(rng.uniform(-u.tilt, u.tilt)) if u.tilt > 0 else 0.0
+            if resting:
+                d[2] = 0.0
+                tx = ty = 0.0
+            rot = rot_z(yaw) @ rot_y(ty) @ rot_x(tx)
+            p = placed.pose.translation
+            err = Frame(rot, d + p - rot @ p, check=False)
+            parts[name] = err
+            if placed.holder == "VISE" and vise == Frame.identity():
+                vise = err
+        return SampledErrors(hand, bias, parts, vise)
+
+    def _true_start(self, world: World, commanded: dict[str, float]) -> tuple[World, dict[str, float]]:
+        err = self._errors
+        true_start = dict(commanded)
+        for i, axis in enumerate(TRANSLATIONS):
+            true_start[axis] = commanded[axis] + err.hand[i]
+        shift = Frame.translation_only(err.hand)
+        parts = {}
+        for name, placed in world.parts.items():
+            pose = placed.pose
+            if placed.holder == "HAND":
+                pose = shift @ pose
+            elif placed.holder == "VISE":
+                pose = err.vise @ pose
+            elif name in err.parts:
+                pose = err.parts[name] @ pose
+            parts[name] = replace(placed, pose=pose)
+        fixtures = dict(world.fixtures)
+        if "VISE" in fixtures:
+            fixtures["VISE"] = replace(fixtures["VISE"], pose=err.vise @ fixtures["VISE"].pose)
+        return replace(world, parts=parts, fixtures=fixtures), true_start
+
+
+    def _index(self) -> None:
+        md = self._model
+        self._qadr = {j: int(md.jnt_qposadr[md.joint(j).id]) for j in ("X", "Y", "Z", "R", "G1", "G2")}
+        self._dadr = {j: int(md.jnt_dofadr[md.joint(j).id]) for j in ("X", "Y", "Z", "R", "G1", "G2")}
+        self._has_vise = "VISE" in self._world0.fixtures and self._world0.vise is not None
+        if self._has_vise:
+            for j in ("VRY", "VG1", "VG2"):
+                self._qadr[j] = int(md.jnt_qposadr[md.joint(j).id])
+                self._dadr[j] = int(md.jnt_dofadr[md.joint(j).id])
+        self._act = {md.actuator(i).name: i for i in range(md.nu)}
+        self._body = {md.body(i).name: i for i in range(md.nbody)}
+        self._hand_body = self._body[mjcf.BODY_HAND]
+        self._site = md.site(mjcf.SITE_ORIGIN).id
+        self._sensor_f = md.sensor_adr[md.sensor(mjcf.SENSOR_FORCE).id]
+        self._sensor_t = md.sensor_adr[md.sensor(mjcf.SENSOR_TORQUE).id]
+        self._geom_owner = [mjcf.owner_of(md.geom(i).name) for i in range(md.ngeom)]
+        self._geom_name = [md.geom(i).name for i in range(md.ngeom)]
+        self._finger_geoms = {md.geom(n).id for n in mjcf.FINGERS}
+        self._jaw_geoms = {md.geom(n).id for n in mjcf.JAWS} if self._has_vise else set()
+        self._hand_geoms = {md.geom(n).id for n in (mjcf.GEOM_WRIST,) + mjcf.FINGERS}
+        self._grasp_eq = {n: md.equality(mjcf.grasp_weld(n)).id for n in self._world0.parts}
+        self._clamp_eq = {n: md.equality(mjcf.clamp_weld(n)).id for n in self._world0.parts} if self._has_vise else {}
+        self._part_geoms = {n: [i for i in range(md.ngeom) if self._geom_owner[i] == n] for n in self._world0.parts}
+        self._part_mass = {n: float(md.body_mass[self._body[n]]) for n in self._world0.parts}
+        self._meter = PenetrationMeter(md, self._world0, self._geom_owner)
+
+    def _check_clear(self) -> None:
+        """The hand must start touching nothing but what it holds."""
+        d = self._data
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            o1, o2 = self._geom_owner[g1], self._geom_owner[g2]
+            if "HAND" not in (o1, o2):
+                continue
+            other = o2 if o1 == "HAND" else o1
+            if other in self._held and ({g1, g2} & self._finger_geoms):
+                continue
+            if c.dist < -OVERLAP_EPS:
+                raise LamaModelError(f"expected the hand to start clear of the cell, found it {-c.dist:.3g} m into {other}")
+
+    def _settle(self) -> None:
+        """Simulate the start for SETTLE_TIME, every axis holding and the start's
+        squeezes ramping up over SETTLE_RAMP; then the friction grasp lets go of
+        its welds and the penetration measured so far is forgotten."""
+        first = {a: self._setpoint[a] for a in self._squeeze_goal}
+        ramp = max(1, int(round(SETTLE_RAMP / CONTROL_PERIOD)))
+        for k in range(max(ramp, int(round(SETTLE_TIME / CONTROL_PERIOD)))):
+            u = min(1.0, (k + 1) / ramp)
+            for a, goal in self._squeeze_goal.items():
+                self._setpoint[a] = first[a] + u * (goal - first[a])
+            self._tick()
+        if self._options.grasp == "friction":
+            for name in self._held:
+                self._weld(name, False)
+        self._forces = self._read()
+        self._meter.reset()
+
+    # --- the protocol's views ---------------------------------------------------------------------
+    @property
+    def seed(self) -> int:
+        return self._seed
+
+    @property
+    def errors(self) -> SampledErrors:
+        """The errors this run's seed drew."""
+        return self._errors
+
+    @property
+    def options(self) -> PhysicsOptions:
+        return self._options
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the start (the settling included)."""
+        return self._time
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        """The MuJoCo model (for inspection; do not step it)."""
+        return self._model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        return self._data
+
+    @property
+    def xml(self) -> str:
+        return self._xml
+
+    def limits(self, axis: str) -> tuple[float, float]:
+        if axis not in self._limits or axis not in self._axes:
+            raise MotionRejected(f"expected an axis of {self.name} ({' '.join(self._axes)}), found {axis}", axis)
+        return self._limits[axis]
+
+    def _resolution(self, axis: str) -> float:
+        res = self._manipulator.resolution
+        return res / ROTATION_RADIUS if axis in ROTATIONS else res
+
+    def _offset(self, axis: str) -> float:
+        return self._errors.hand[TRANSLATIONS.index(axis)] if axis in TRANSLATIONS else 0.0
+
+    def true_position(self, axis: str) -> float:
+        """Where the axis really is (no encoder, no offset)."""
+        q, a = self._data.qpos, self._qadr
+        if axis == "G":
+            return float(q[a["G1"]] + q[a["G2"]])
+        if axis == "VG":
+            return float(q[a["VG1"]] + q[a["VG2"]]) if self._has_vise else 0.0
+        if axis == "VRY":
+            return float(q[a["VRY"]]) if self._has_vise else 0.0
+        return float(q[a[axis]])
+
+    def position(self, axis: str) -> float:
+        """The encoder's reading: the true position less the hand's offset, to the RESOLUTION."""
+        if axis not in self._axes or axis not in self._limits:
+            raise MotionRejected(f"expected an axis of {self.name} ({' '.join(self._axes)}), found {axis}", axis)
+        res = self._resolution(axis)
+        v = self.true_position(axis) - self._offset(axis)
+        return round(v / res) * res if res > 0 else v
+
+    def positions(self) -> Mapping[str, float]:
+        return {a: self.position(a) for a in self._axes if a in self._limits}
+
+    def forces(self) -> Forces:
+        return self._forces
+
+    def hand_pose(self) -> Frame:
+        """The hand's frame as the manipulator believes it (its encoders)."""
+        return Frame(rot_z(self.position("R")), (self.position("X"), self.position("Y"), self.position("Z")), check=False)
+
+    def true_hand_pose(self) -> Frame:
+        """The hand's frame where it really is."""
+        d = self._data
+        return Frame(d.site_xmat[self._site].reshape(3, 3), d.site_xpos[self._site], check=False)
+
+    def held(self) -> tuple[str, ...]:
+        """The parts the hand holds."""
+        return tuple(sorted(self._held))
+
+    def clamped(self) -> tuple[str, ...]:
+        """The parts the vise holds."""
+        return tuple(sorted(self._clamped))
+
+    @property
+    def penetration(self) -> PenetrationReport:
+        """The deepest geometric penetration of each pair since the start or the last reset."""
+        return self._meter.report()
+
+    @property
+    def trace(self) -> tuple[TickSample, ...]:
+        """The last motion tick by tick (empty unless :attr:`PhysicsOptions.record`)."""
+        return tuple(self._trace)
+
+    def reset_penetration(self) -> None:
+        """Forget the penetrations measured so far."""
+        self._meter.reset()
+
+    def part_pose(self, name: str) -> Frame:
+        """A part's true pose now."""
+        b = self._body[name]
+        return Frame(self._data.xmat[b].reshape(3, 3), self._data.xpos[b], check=False)
+
+    @property
+    def world(self) -> World:
+        """The cell now: every part at its simulated pose, what the hand holds
+        attached to the HAND, what the vise clamps to the VISE, the vise at its
+        opening and rotation (with its sampled error)."""
+        w = self._world0
+        parts = {}
+        for name, placed in w.parts.items():
+            holder = "HAND" if name in self._held else "VISE" if name in self._clamped else None
+            parts[name] = replace(placed, pose=self.part_pose(name), holder=holder)
+        fixtures = dict(w.fixtures)
+        vise = w.vise
+        if self._has_vise:
+            vise = replace(w.vise, opening=min(max(self.true_position("VG"), 0.0), w.vise.max_opening))
+            c = vise.grip_frame().translation
+            turn = Frame.translation_only(c) @ Frame(rot_y(self.true_position("VRY")), None, check=False) @ Frame.translation_only(-c)
+            fixtures["VISE"] = Placed(vise.part(), self._errors.vise @ turn)
+        return replace(w, vise=vise, fixtures=fixtures, parts=parts)
+
+
+def hand_start_holding(world: World, part: str, grasp_at: float, height: float, rotation: float = math.pi / 2) -> dict[str, float]:
+    """The hand's start (X Y Z R) holding ``part``, a cylinder lying along the hand's
+    -y direction: its fingers centred on the part's axis, ``grasp_at`` metres from
+    the part's BOTTOM end (its -z end) along the axis, the hand's origin ``height``
+    metres below the axis, turned by ``rotation`` about z (the thesis's Inoue
+    layout, V.1.1: R = 90 degrees, the fingers squeezing along the table's y)."""
+    placed = world.parts[part]
+    pose = placed.pose
+    root = placed.part.root_object
+    length = root.primitive.length
+    axis_frame = pose @ root.frame
+    p = axis_frame.apply(np.array([0.0, 0.0, -length / 2.0 + grasp_at]))
+    return {"X": float(p[0]), "Y": float(p[1]), "Z": float(p[2] - height), "R": rotation}
+
+
+def inoue_start(world: World) -> tuple[World, dict[str, float]]:
+    """The start of ``examples/inoue/cell.lama`` (its comments): the PIN held by the
+    HAND on its rear 0.1 in, the hand's origin 0.1 in below its axis; the BLOCK
+    clamped in the VISE.  Returns the World with those holders and the start."""
+    fy = world.manipulator.finger[1]
+    start = hand_start_holding(world, "PIN", fy / 2.0, 0.1 * INCH)
+    w = world.attach("PIN", "HAND").attach("BLOCK", "VISE")
+    return w, start

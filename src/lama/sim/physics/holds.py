@@ -1,0 +1,344 @@
+"""The grip and clamp models of the physical backend: who holds what, welds, slips.
+
+Grasping (thesis IV.4, IV.6).  The fingers close symmetrically (a centring
+grasp); a part touching both fingers while the grip squeezes is held.  Three
+grasp models (:attr:`lama.sim.physics.PhysicsOptions.grasp`):
+
+- ``"friction"`` (the default): the part is held by the fingers' friction only
+  (mu 0.8 and :data:`lama.sim.mjcf.GRIP_SOLIMP` on the pads, 15 N; PHYSICS.md: that held a
+  pin through Inoue's insertion, 20/20 assembled).  It can slip, turn and creep in
+  the grip as the contact physics says (the Little Robot's fingers are 0.1 in
+  wide: a pin gripped across them turns under a wedging moment); it is the
+  honest model, and the default because it is.
+- ``"weld"``: the part is welded to the hand where it was gripped, so the grip
+  does not creep.  It slips when
+  the grip cannot hold: on every tick the load the rest of the world puts on
+  the part (its contact forces other than the fingers', and its weight) is
+  compared with what friction at the fingers can hold, ``2 mu squeeze`` across
+  the squeeze axis and ``2 mu squeeze`` times :data:`GRIP_TORSION_RADIUS` about
+  it; beyond either the weld lets go and the fingers' own friction contacts
+  (still squeezing) govern, so the part slides; it is welded again where it is
+  once the load has stayed below :data:`REGRIP_FRACTION` of the limit for
+  :data:`REGRIP_TICKS` ticks.
+- ``"rigid"``: the weld without slipping (PHYSICS.md's rigid grasp: a peg that
+  cannot turn in the hand, which jams where the geometry says).
+
+The vise (:attr:`lama.sim.physics.PhysicsOptions.clamp`) holds the same two ways.  Its default is
+``"weld"``: a clamped part is welded to the vise and its contacts with the vise
+are switched off (MuJoCo's cost is in those contacts: a block of nine convex
+pieces between two jaws makes some fifty, and welding it makes the simulation
+about three times faster), VGFORCE reads the squeeze it was clamped with, and it
+slips as the weld grasp does (``2 mu squeeze`` across the jaws' axis and that
+times :data:`CLAMP_TORSION_FRACTION` of the jaws' smaller side about it), after
+which the jaws' friction contacts, squeezing again, hold it for the rest of the
+clamp.  ``"friction"`` keeps the jaws' contacts all along.
+
+The pads.  MuJoCo scales a contact's stiffness with the inertia it acts on, so
+at a constant impedance of 0.9999 (as every other contact's) a pad pressing on something heavy hardly sinks into it: the
+51 g block squeezed with 5 N a tenth of a micrometre, the fingertips of the
+0.5 kg carriage pressing on the table a few nanometres.  A tilt of the part by
+tens of microradians across a pad's 12.8 mm, or one timestep's travel at the
+residual speeds, is more than that, so the pads' flat contacts flickered on and off.  A
+block gripped on the table (seed 0: the hand's 35 um offset makes the first
+finger push it across the table before the second meets it) bore on one pad's
+top edge and on the other's bottom edge; the squeeze's couple turned it over to
+the opposite edges, the grip's servo (its set point 0.25 mm inside the part)
+drove the fingers 15-25 um into it after it, and it never came to rest (noise
+off, every axis holding for 0.3 s after the grip: the block rocked between -720
+and +190 urad, 19 um in x and 14 um in z; the wrist read XFORCE -7.9 to 1.2 N
+and ZFORCE 0 to -6.8 N, past DETECT-CONTACT's 1.11 N on 132 of the 300 ticks;
+a guarded lift stopped on its first tick).  Fingertips sliding on the table
+under a 2 N press lost contact on one tick in six (ZFORCE's standard
+deviation 0.9 N).  :data:`lama.sim.mjcf.GRIP_SOLIMP` gives the pads a compliant skin instead:
+their impedance rises from 0.9 at first touch to 0.9999 at 2 um (MuJoCo's
+solimp ramp), so a heavy part sinks a micrometre or two into them and its load
+spreads over their faces (the same run: the block still within 0.4 um, its
+tilt within 4 urad, XFORCE -0.26 to -0.18 N and ZFORCE -0.80 to -0.72 N, the
+weight's -0.50 N included; the press slides on the table with ZFORCE steady
+within 0.01 N), while the 1.6 g pin sinks through the skin (2 um at 15 N)
+and is held as hard as before (Inoue's campaign: 20/20, pin-block
+penetration at most 2.42 um, as before).  The other contacts keep the model's
+impedance: the bore's clearance needs it.
+
+A part held at the start (holder HAND in the World) is gripped with
+:attr:`lama.sim.physics.PhysicsOptions.grip_force`: the fingers are placed on it and the weld
+holds it for :data:`SETTLE_TIME` while the squeeze ramps up (in the friction
+model the weld is then released).  A part clamped at the start (holder VISE)
+is squeezed by the jaws with :attr:`lama.sim.physics.PhysicsOptions.clamp_force`.
+
+:class:`Holds` is the part of :class:`lama.sim.physics.PhysicsBackend` that
+runs these models on its MuJoCo state; :func:`held_width` places the fingers on
+the parts held at the start.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Mapping
+
+import mujoco
+import numpy as np
+
+from lama.errors import LamaModelError
+from lama.geometry.decompose import decompose
+from lama.geometry.frame import Frame, rot_z
+from lama.sim import mjcf
+from lama.sim.physics.constants import (
+    AXES,
+    CLAMP_TORSION_FRACTION,
+    GRASP_CENTRE_TOL,
+    GRIP_TORSION_RADIUS,
+    HOLD_MIN_SQUEEZE,
+    REGRIP_FRACTION,
+    REGRIP_TICKS,
+)
+from lama.spatial.world import Manipulator, World
+
+if TYPE_CHECKING:  # the backend's options, for the annotations
+    from lama.sim.physics.backend import PhysicsOptions
+
+
+def held_width(world: World, start: Mapping[str, float], manipulator: Manipulator) -> float | None:
+    """The opening that places the fingers on the parts held at the start (holder
+    HAND in ``world``, the hand at ``start``'s X Y Z R): their extent across the
+    fingers (their meshes', which MuJoCo collides); None when the hand holds
+    nothing.  The parts must lie between the pads, centred between the fingers
+    within :data:`~lama.sim.physics.constants.GRASP_CENTRE_TOL`, and fit the
+    hand's opening."""
+    held = [n for n, p in world.parts.items() if p.holder == "HAND"]
+    if not held:
+        return None
+    hand = Frame(rot_z(start["R"]), (start["X"], start["Y"], start["Z"]), check=False)
+    inv = hand.inverse()
+    m = manipulator
+    _fx, fy, fz = m.finger
+    lo, hi = np.inf, -np.inf
+    for name in held:
+        placed = world.parts[name]
+        for pc in decompose(placed.part).pieces:
+            v = inv.apply(placed.pose.apply(pc.polyhedron.vertices))
+            lo, hi = min(lo, float(v[:, 0].min())), max(hi, float(v[:, 0].max()))
+            if v[:, 1].max() < -fy / 2 or v[:, 1].min() > fy / 2 or v[:, 2].max() < 0.0 or v[:, 2].min() > fz:
+                raise LamaModelError(f"expected {name}, held at the start, between the fingers' pads")
+    if abs(lo + hi) / 2.0 > GRASP_CENTRE_TOL:
+        raise LamaModelError(
+            f"expected the parts held at the start centred between the fingers, found them {(lo + hi) / 2:.3g} m "
+            "off centre along the hand's x")
+    width = hi - lo
+    if width > m.max_opening:
+        raise LamaModelError(f"expected a held part narrower than the hand's opening, found {width:.4g} m")
+    return width
+
+
+class Holds:
+    """The grip and clamp models over the backend's MuJoCo state: a part of
+    :class:`lama.sim.physics.PhysicsBackend`, which sets the attributes below;
+    these methods also use its controller's ``_squeeze`` and ``_write_ctrl``
+    (:class:`lama.sim.physics.controller.Controller`) and its ``true_position``."""
+
+    _model: mujoco.MjModel
+    _data: mujoco.MjData
+    _options: PhysicsOptions
+    _has_vise: bool
+    _setpoint: dict[str, float]
+    _body: dict[str, int]
+    _hand_body: int
+    _site: int
+    _geom_owner: list[str]
+    _finger_geoms: set[int]
+    _jaw_geoms: set[int]
+    _grasp_eq: dict[str, int]
+    _clamp_eq: dict[str, int]
+    _part_geoms: dict[str, list[int]]
+    _part_mass: dict[str, float]
+    _world0: World
+    #: The parts the hand holds, the vise clamps, that slip in the weld grasp
+    #: (with their calm ticks since), and that the weld clamp holds (with the
+    #: squeeze they were clamped with).
+    _held: set[str]
+    _clamped: set[str]
+    _slipping: set[str]
+    _calm: dict[str, int]
+    _clamp_welded: dict[str, float]
+    #: The squeezes the start's settling ramps up to, per grip axis.
+    _squeeze_goal: dict[str, float]
+
+    def _start_grasps(self, world: World, start: dict[str, float]) -> None:
+        """The start's holds: each part held by the HAND welded where the fingers
+        are placed on it, its squeeze to ramp up to the grip force; each part held
+        by the VISE clamped (welded, or squeezed in the friction clamp model)."""
+        d, md = self._data, self._model
+        mujoco.mj_forward(md, d)
+        for a in AXES:
+            if a in ("VRY", "VG") and not self._has_vise:
+                continue
+            self._setpoint[a] = start[a]
+        self._squeeze_goal = {}
+        gripped = [n for n, p in world.parts.items() if p.holder == "HAND"]
+        if gripped:
+            self._squeeze_goal["G"] = start["G"] - self._options.grip_force / mjcf.GRIP_KP
+            for name in gripped:
+                self._weld(name, True)
+                self._held.add(name)
+        clamped = [n for n, p in world.parts.items() if p.holder == "VISE"]
+        if clamped and self._has_vise:
+            if self._options.clamp == "weld":
+                for name in clamped:
+                    self._clamp(name, True, self._options.clamp_force)
+            else:
+                self._squeeze_goal["VG"] = start["VG"] - self._options.clamp_force / mjcf.VG_KP
+            self._clamped.update(clamped)
+        self._write_ctrl()
+        mujoco.mj_forward(md, d)
+
+    def _clamp(self, name: str, on: bool, squeeze: float = 0.0) -> None:
+        """The weld clamp: weld ``name`` to the vise where it is and switch off its
+        contacts with the vise (or undo both)."""
+        md = self._model
+        if on:
+            self._weld(name, True, self._clamp_eq, self._body[mjcf.BODY_VISE])
+            self._clamp_welded[name] = squeeze
+            for g in self._part_geoms[name]:
+                md.geom_contype[g] = mjcf.CLAMPED_CONTYPE
+                md.geom_conaffinity[g] = mjcf.CLAMPED_CONAFFINITY
+        else:
+            self._weld(name, False, self._clamp_eq)
+            self._clamp_welded.pop(name, None)
+            for g in self._part_geoms[name]:
+                md.geom_contype[g] = mjcf.CONTYPE
+                md.geom_conaffinity[g] = mjcf.CONAFFINITY
+
+    def _weld(self, name: str, on: bool, table: Mapping[str, int] | None = None, body: int | None = None) -> None:
+        """Switch the weld of ``name`` (to the HAND, or in ``table`` to ``body``) on
+        at the present relative pose, or off."""
+        md, d = self._model, self._data
+        eq = (self._grasp_eq if table is None else table)[name]
+        if on:
+            b1, b2 = self._body[name], (self._hand_body if body is None else body)
+            p1, q1 = d.xpos[b1], d.xquat[b1]
+            p2, q2 = d.xpos[b2], d.xquat[b2]
+            q1i = np.zeros(4)
+            mujoco.mju_negQuat(q1i, q1)
+            rel = np.zeros(3)
+            mujoco.mju_rotVecQuat(rel, p2 - p1, q1i)
+            rq = np.zeros(4)
+            mujoco.mju_mulQuat(rq, q1i, q2)
+            md.eq_data[eq][3:6] = rel
+            md.eq_data[eq][6:10] = rq
+        d.eq_active[eq] = 1 if on else 0
+
+    # --- who holds what, slips ----------------------------------------------------------------
+    def _touching(self, name: str, pads: set[int]) -> set[int]:
+        """The pads (finger or jaw geoms) touching part ``name``."""
+        d = self._data
+        out = set()
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if g1 in pads and self._geom_owner[g2] == name:
+                out.add(g1)
+            elif g2 in pads and self._geom_owner[g1] == name:
+                out.add(g2)
+        return out
+
+    def _update_holds(self) -> None:
+        """Who holds what now.  A part is gripped when it touches both fingers while
+        they squeeze; it stays held while the grip squeezes and it touches a finger
+        (in the weld models, while the grip squeezes: the weld holds it)."""
+        squeeze = self._squeeze("G")
+        held = set()
+        if squeeze > HOLD_MIN_SQUEEZE:
+            welded = self._options.grasp in ("weld", "rigid")
+            for name in self._world0.parts:
+                touching = len(self._touching(name, self._finger_geoms))
+                if touching == 2 or (name in self._held and (welded or touching == 1)):
+                    held.add(name)
+        if self._options.grasp in ("weld", "rigid"):
+            for name in held - self._held:
+                self._weld(name, True)
+            for name in self._held - held:
+                self._weld(name, False)
+                self._slipping.discard(name)
+        self._held = held
+        if self._has_vise:
+            clamped = set(self._clamp_welded)
+            squeeze = self._squeeze("VG")
+            if squeeze > HOLD_MIN_SQUEEZE:
+                for name in self._world0.parts:
+                    if name not in clamped and len(self._touching(name, self._jaw_geoms)) == 2:
+                        clamped.add(name)
+                        if self._options.clamp == "weld":
+                            self._clamp(name, True, squeeze)
+                            # The jaws hold where they are: the weld holds the part.
+                            self._setpoint["VG"] = self.true_position("VG")
+            self._clamped = clamped
+
+    def _release(self) -> None:
+        for name in list(self._held):
+            if self._options.grasp in ("weld", "rigid"):
+                self._weld(name, False)
+        self._held = set()
+        self._slipping = set()
+
+    def _slip_check(self) -> None:
+        """The weld grasp model: let go while the load exceeds the grip's friction."""
+        d = self._data
+        squeeze = max(self._squeeze("G"), 0.0)
+        mu = mjcf.GRIP_FRICTION[0]
+        limit_f = 2.0 * mu * squeeze
+        limit_t = limit_f * GRIP_TORSION_RADIUS
+        hand_x = d.site_xmat[self._site].reshape(3, 3)[:, 0]
+        for name in list(self._held):
+            load, torque = self._load(name, self._finger_geoms)
+            across = load - (load @ hand_x) * hand_x
+            twist = abs(float(torque @ hand_x))
+            over = math.inf if limit_f <= 0.0 else max(float(np.linalg.norm(across)) / limit_f, twist / limit_t)
+            if name in self._slipping:
+                calm = self._calm.get(name, 0) + 1 if over < REGRIP_FRACTION else 0
+                self._calm[name] = calm
+                if calm >= REGRIP_TICKS:
+                    self._weld(name, True)
+                    self._slipping.discard(name)
+            elif over > 1.0:
+                self._weld(name, False)
+                self._slipping.add(name)
+                self._calm[name] = 0
+
+    def _load(self, name: str, skip: set[int]) -> tuple[np.ndarray, np.ndarray]:
+        """The force and torque (about its centre of mass) the world puts on part
+        ``name`` through its contacts other than with the geoms ``skip``, and its weight."""
+        d, md = self._data, self._model
+        com = d.xipos[self._body[name]]
+        load = np.array([0.0, 0.0, -mjcf.GRAVITY * self._part_mass[name]])
+        torque = np.zeros(3)
+        wrench = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            o1, o2 = self._geom_owner[g1], self._geom_owner[g2]
+            if name not in (o1, o2) or g1 in skip or g2 in skip:
+                continue
+            mujoco.mj_contactForce(md, d, i, wrench)
+            f = c.frame.reshape(3, 3).T @ wrench[:3]  # on geom2, from geom1
+            if o1 == name:
+                f = -f
+            load += f
+            torque += np.cross(c.pos - com, f)
+        return load, torque
+
+    def _clamp_slip_check(self) -> None:
+        """The weld clamp model: beyond the jaws' friction the part slips; the jaws'
+        contacts then hold it by friction, squeezing as it was clamped."""
+        d = self._data
+        mu = mjcf.GRIP_FRICTION[0]
+        v = self._world0.vise
+        axis = d.xmat[self._body[mjcf.BODY_VISE]].reshape(3, 3)[:, 1]
+        for name, squeeze in list(self._clamp_welded.items()):
+            load, torque = self._load(name, set())
+            limit_f = 2.0 * mu * squeeze
+            limit_t = limit_f * CLAMP_TORSION_FRACTION * min(v.jaw_length, v.jaw_height)
+            across = load - (load @ axis) * axis
+            twist = abs(float(torque @ axis))
+            if float(np.linalg.norm(across)) > limit_f or twist > limit_t:
+                self._clamp(name, False)
+                self._setpoint["VG"] = self.true_position("VG") - squeeze / mjcf.VG_KP
