@@ -20,6 +20,7 @@ import pytest
 from _paths_helpers import INCH, RawChecker, as_tuples
 from lama.paths import (
     approach_contacts,
+    check_path_in,
     check_segment,
     clearance_height,
     path_report,
@@ -118,14 +119,14 @@ def test_the_rise_above_path_is_clear_to_raw_coal(iv8):
 
 def test_the_path_checks_clear_against_the_world(iv8):
     world, held, scene, start, goal, planned = iv8
-    assert planned.path.check(held).clear
+    assert check_path_in(held, planned.path).clear
     # A rod not in the hand is an obstacle like any other: the fingers touch its
     # shaft-end's faces (touching is not colliding), and closed further they cut it.
-    assert planned.path.check(world).clear
+    assert check_path_in(world, planned.path).clear
     from lama.paths import Path
     closed = Path(planned.path.waypoints, 0.1 * INCH)
-    assert closed.check(world).blocking == ("ROD",)
-    assert closed.check(world).blocked_segments == (0,)
+    assert check_path_in(world, closed).blocking == ("ROD",)
+    assert check_path_in(world, closed).blocked_segments == (0,)
 
 
 def test_the_last_part_of_the_path_meets_the_pin_and_the_piston(iv8):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from _paths_helpers import BLOCK_CELL, INCH, RawChecker, world_of
-from lama.paths import HAND, HandPose, Path, PathScene, check_path, check_pose, check_segment, segment_is_clear
+from lama.paths import HAND, HandPose, Path, PathScene, check_path, check_path_in, check_pose, check_segment, segment_is_clear
 
 
 @pytest.fixture(scope="module")
@@ -79,10 +79,10 @@ def test_a_path_checks_every_segment_against_a_world(block):
     up = HandPose(start.x, start.y, 2.5 * INCH, 0.0)
     over = HandPose(2 * INCH, 0.0, 2.5 * INCH, math.pi / 2)
     down = HandPose(2 * INCH, 0.0, 0.25 * INCH, math.pi / 2)
-    result = Path((start, up, over, down), 0.5 * INCH).check(world)
+    result = check_path_in(world, Path((start, up, over, down), 0.5 * INCH))
     assert result.clear and len(result.segments) == 3
     assert not result.segments[1].exact  # R turns: a conservative cover
-    low = Path((start, HandPose(2 * INCH, 0.0, 1.0 * INCH, 0.0)), 0.5 * INCH).check(world)
+    low = check_path_in(world, Path((start, HandPose(2 * INCH, 0.0, 1.0 * INCH, 0.0)), 0.5 * INCH))
     assert low.blocking == ("BLOCK",) and low.blocked_segments == (0,)
 
 

@@ -3,8 +3,7 @@
 One module per step (STYLE: a pipeline stage a module):
 
 - :mod:`~lama.paths.path` -- :class:`HandPose` (x, y, z and R, the Little Robot's
-  axes), :class:`Path` (a frozen tuple of them, its length, its check against a
-  world) and :class:`Reach`.
+  axes), :class:`Path` (a frozen tuple of them, its length) and :class:`Reach`: values only.
 - :mod:`~lama.paths.scene` -- :class:`PathScene`: the world split into what
   moves with the hand and what it must miss.
 - :mod:`~lama.paths.segment` -- collision detection along a straight segment
@@ -52,6 +51,7 @@ from lama.paths.segment import (
     PathCheck,
     SegmentCheck,
     check_path,
+    check_path_in,
     check_pose,
     check_segment,
     pose_blocker,
@@ -89,6 +89,7 @@ __all__ = [
     "SegmentCheck",
     "approach_contacts",
     "check_path",
+    "check_path_in",
     "check_pose",
     "check_segment",
     "clearance_height",

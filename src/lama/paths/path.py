@@ -7,26 +7,24 @@ order along straight segments (R interpolated linearly with the position), with
 its load -- whatever the world attaches to the HAND -- carried along.  Both are
 frozen values.
 
-Checking a path against a world is IV.7.1's computation: the volume swept by the
-hand and its load along each segment intersected with the rest of the cell
-(:func:`lama.paths.segment.check_path`).
+Plain values: checking a path against a world is IV.7.1's computation, the
+volume swept by the hand and its load along each segment intersected with the
+rest of the cell, in :mod:`lama.paths.segment` (:func:`~lama.paths.segment.check_path`
+on a scene, :func:`~lama.paths.segment.check_path_in` on a world).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Iterator
+from typing import Iterator
 
 import numpy as np
 
 from lama.geometry.frame import Frame, rot_z
 from lama.paths.tolerances import ANGLE_EPS, POSE_EPS, R_LIMITS
+from lama.spatial.world import World
 from lama.tolerances import DIRECTION_EPS
-
-if TYPE_CHECKING:  # pragma: no cover
-    from lama.paths.segment import PathCheck
-    from lama.spatial.world import World
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,7 +109,7 @@ class Reach:
     r: tuple[float, float] = R_LIMITS
 
     @classmethod
-    def of(cls, world: "World") -> "Reach":
+    def of(cls, world: World) -> "Reach":
         """The world's reach box (:meth:`lama.spatial.world.World.reach_box`) and :data:`R_LIMITS`."""
         return cls(*world.reach_box())
 
@@ -195,18 +193,6 @@ class Path:
                 continue
             kept.append(w)
         return Path(tuple(kept), self.opening)
-
-    # --- checking -------------------------------------------------------------
-    def check(self, world: "World") -> "PathCheck":
-        """Every segment's swept volume against ``world`` (thesis IV.7.1).
-
-        The load is what ``world`` attaches to the HAND, at its poses in
-        ``world``, which are taken to be where the hand is at the first waypoint.
-        """
-        from lama.paths.scene import PathScene
-        from lama.paths.segment import check_path
-
-        return check_path(PathScene.of(world, self.start, self.opening), self)
 
 
 def _continues(a: HandPose, b: HandPose, c: HandPose) -> bool:

@@ -59,6 +59,7 @@ from lama.paths.tolerances import ANGLE_EPS, SWEEP_TURN_EXCESS
 from lama.spatial.coal_adapter import SignedDistance, placement, prism_at
 from lama.spatial.intersection import AlignedBox
 from lama.spatial.swept import hull_polyhedron
+from lama.spatial.world import World
 from lama.tolerances import OVERLAP_EPS
 from lama.units import LENGTH_UNITS
 
@@ -383,11 +384,21 @@ def check_path(scene: PathScene, path: Path, exact_boxes: bool = True) -> PathCh
     return PathCheck(path, tuple(check_segment(scene, a, b, exact_boxes) for a, b in path.segments()))
 
 
+def check_path_in(world: World, path: Path) -> PathCheck:
+    """Every segment of ``path`` swept against ``world`` (thesis IV.7.1).
+
+    The load is what ``world`` attaches to the HAND, at its poses in ``world``,
+    which are taken to be where the hand is at the first waypoint.
+    """
+    return check_path(PathScene.of(world, path.start, path.opening), path)
+
+
 __all__ = [
     "Collision",
     "PathCheck",
     "SegmentCheck",
     "check_path",
+    "check_path_in",
     "check_pose",
     "check_segment",
     "pose_blocker",
