@@ -28,7 +28,7 @@ from lama.constraints.placement import build_world
 from lama.read import load
 from lama.sim.physics import PhysicsBackend, PhysicsOptions, inoue_start
 from lama.sim.protocol import AxisMotion, MotionCommand
-from lama.spatial.world import INCH
+from lama.units import INCH
 
 CELL = "src/lama/examples/inoue/cell.lama"
 SEED = 1976

@@ -7,7 +7,7 @@ from lama.errors import LamaModelError
 from lama.llama import read_program, run_program
 from lama.read import loads
 from lama.sim.kinematic import KinematicBackend
-from lama.spatial.world import INCH
+from lama.units import INCH
 
 CELL = """(UNITS INCH)
 (OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))

@@ -4,6 +4,8 @@ All values are SI (metres, radians, cubic metres) unless the name says otherwise
 An algorithm never writes a literal epsilon: it imports one of these.
 """
 
+from lama.units import INCH
+
 #: Two lengths closer than this are the same length (1 nanometre).  The
 #: clearances LAMA works at are ~12.7 micrometres, so this is 1e-4 of them.
 LENGTH_EPS = 1e-9
@@ -118,7 +120,7 @@ PATH_ANGLE_EPS = 1e-9
 #: fifth of its accuracy -- "we do not need to know the shape of the volume
 #: swept out along a path to an accuracy greater than of the manipulator"
 #: (IV.7.1).  A turning segment is swept in parts short enough for it.
-SWEEP_TURN_EXCESS = 0.001 * 0.0254
+SWEEP_TURN_EXCESS = 0.001 * INCH
 
 #: The resolution (metres) to which the ends of a contact range are found:
 #: 1 nm, far below the manipulator's resolution (0.001 in).

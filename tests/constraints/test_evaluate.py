@@ -10,7 +10,8 @@ from lama.read import load, loads
 from lama.read.relations import read_relation
 from lama.read.sexpr import parse
 from lama.cli import example_path
-from lama.spatial.world import INCH, Manipulator, Placed, Table, World
+from lama.spatial.world import Manipulator, Placed, Table, World
+from lama.units import INCH
 
 PARTS = load(example_path("piston", "parts.lama")).parts
 HOLE = PARTS["PISTON"].object("PIN-HOLE")

@@ -17,7 +17,7 @@ from lama.constraints.placement import ORIENTATION_STEPS, InitialCollision, NoPl
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_z
 from lama.read import load, loads
-from lama.spatial.world import INCH
+from lama.units import INCH
 from lama.tolerances import OVERLAP_EPS
 from tests._shared import coal_convex
 

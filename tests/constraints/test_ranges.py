@@ -18,7 +18,7 @@ from lama.geometry.frame import Frame
 from lama.read import load, loads
 from lama.read.relations import read_relation
 from lama.read.sexpr import parse
-from lama.spatial.world import INCH
+from lama.units import INCH
 
 CELL = """(OBJECT (TYPE RECT) (X 1) (Y 2) (Z 0.5) (NAME B-BODY)) (PART BOX B-BODY)
 (OBJECT (TYPE CYL) (RADIUS 1.2) (LENGTH 1.5) (NAME C-BODY)) (PART ROLLER C-BODY)

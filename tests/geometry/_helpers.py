@@ -11,8 +11,7 @@ from scipy.spatial import ConvexHull, HalfspaceIntersection
 
 from lama.cli import example_path
 from lama.read.model import load, loads
-
-IN = 0.0254
+from lama.units import INCH as IN
 
 
 @functools.lru_cache(maxsize=None)

@@ -14,9 +14,8 @@ from lama.geometry.frame import Frame
 from lama.geometry.primitives import Cuboid
 from lama.grasp.operation import Operation, Reaction
 from lama.read.model import load
+from lama.units import INCH as IN
 from tests._shared import world_from  # noqa: F401  (the grasp tests' cells)
-
-IN = 0.0254
 EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "lama" / "examples"
 
 

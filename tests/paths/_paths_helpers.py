@@ -18,9 +18,8 @@ from lama.cli import example_path
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_z
 from lama.tolerances import OVERLAP_EPS
+from lama.units import INCH
 from tests._shared import coal_convex, world_from
-
-INCH = 0.0254
 
 #: A peg pushed into a blind square bore in a housing, sticking out of it along
 #: +x: lifting it straight up is blocked by the bore's roof.

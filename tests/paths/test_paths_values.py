@@ -6,7 +6,8 @@ import pytest
 
 from lama.geometry.frame import Frame, rot_x, rot_z
 from lama.paths import HandPose, Path, Reach
-from lama.spatial.world import INCH, Manipulator, Table, World
+from lama.spatial.world import Manipulator, Table, World
+from lama.units import INCH
 
 
 def test_hand_pose_round_trips_through_its_frame():

@@ -23,8 +23,7 @@ from lama.spatial.intersection import (
     intersect,
 )
 from lama.tolerances import CYLINDER_SAGITTA, OVERLAP_EPS
-
-INCH = 0.0254
+from lama.units import INCH
 
 
 # --- helpers ----------------------------------------------------------------------------

@@ -7,7 +7,8 @@ from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.read import load
 from lama.cli import example_path
-from lama.spatial.world import INCH, Manipulator, Placed, Table, Vise, World
+from lama.spatial.world import Manipulator, Placed, Table, Vise, World
+from lama.units import INCH
 
 PARTS = load(example_path("piston", "parts.lama")).parts
 

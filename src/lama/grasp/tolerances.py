@@ -7,6 +7,7 @@ never writes a literal epsilon: it imports one of these (or the project's).
 """
 
 import lama.tolerances as _tolerances
+from lama.units import INCH
 
 
 ALIGN_ANGLE_EPS = _tolerances.ALIGN_ANGLE_EPS  # see lama.tolerances
@@ -64,7 +65,7 @@ AREA_TIE_RATIO = 2.0
 
 #: Distances from the grip to the centre of gravity are compared in steps of
 #: this (metres, 0.1 in; thesis IV.6 (4)); within a step the slip torque decides.
-DISTANCE_TIE_STEP = 0.1 * 0.0254
+DISTANCE_TIE_STEP = 0.1 * INCH
 
 SLIVER_WIDTH = _tolerances.SLIVER_WIDTH  # see lama.tolerances
 

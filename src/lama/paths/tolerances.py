@@ -8,14 +8,12 @@ additions.  They belong with :mod:`lama.tolerances` and can move there.
 
 from __future__ import annotations
 
-import lama.spatial.world as _world
-import lama.tolerances as _tolerances
-
 import math
 
+import lama.spatial.world as _world
+import lama.tolerances as _tolerances
 from lama.tolerances import LENGTH_EPS
-
-INCH = 0.0254
+from lama.units import INCH
 
 # --- the values ------------------------------------------------------------------
 

@@ -27,8 +27,7 @@ from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.geometry.parts import Part, PartObject, Resolved, resolve
 from lama.geometry.primitives import Cuboid, Feature, Primitive
-
-INCH = 0.0254
+from lama.units import INCH
 
 #: The Little Robot's axes (thesis appendix 1): hand X Y Z, rotation R about z,
 #: grip G; the vise's rotation about the table's y axis VRY and its grip VG.
