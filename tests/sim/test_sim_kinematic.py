@@ -10,6 +10,7 @@ from lama.errors import LamaModelError
 from lama.llama import LlamaRuntimeError, read_program, run_program
 from lama.sim import kinematic as K
 from lama.sim.kinematic import KinematicBackend
+from lama.sim.kinematic.compliance import compliant_velocity, stop_force
 from lama.sim.protocol import (
     AxisMotion,
     Forces,
@@ -164,24 +165,24 @@ def test_duration_is_travel_over_speed_plus_the_stall_time():
     ],
 )
 def test_the_stop_force_is_the_least_force_at_which_the_motion_ends(guard, coeffs, expected):
-    lam, f = K._stop_force(Forces(), coeffs, guard, {}, 20.0)
+    lam, f = stop_force(Forces(), coeffs, guard, {}, 20.0)
     assert lam == pytest.approx(expected, rel=1e-9, abs=1e-9)
     if guard is not None and guard.force == "XFORCE" and "x" in coeffs:
         assert abs(f.x) == pytest.approx(2.0)
-    lam, f = K._stop_force(Forces(), {"z": 1.0}, None, {}, 1000.0)
+    lam, f = stop_force(Forces(), {"z": 1.0}, None, {}, 1000.0)
     assert lam is None and f.z == K.MAX_FORCE
 
 
 def test_compliance_finds_the_least_velocity_keeping_contacts_open():
     u = np.array([1.0, 0.0, 0.0])
     incline = np.array([-math.sin(0.3), 0.0, math.cos(0.3)])  # a face rising to +x
-    a = K._comply(u, [2], [incline])
+    a = compliant_velocity(u, [2], [incline])
     assert a == pytest.approx([0.0, 0.0, math.tan(0.3)])
-    assert K._comply(u, [2], [np.array([-1.0, 0.0, 0.0])]) is None  # square to the motion
-    assert K._comply(u, [1, 2], [np.array([0.0, 0.0, 1.0])]) == pytest.approx([0.0, 0.0, 0.0])  # sliding on a floor
+    assert compliant_velocity(u, [2], [np.array([-1.0, 0.0, 0.0])]) is None  # square to the motion
+    assert compliant_velocity(u, [1, 2], [np.array([0.0, 0.0, 1.0])]) == pytest.approx([0.0, 0.0, 0.0])  # sliding on a floor
     # A V groove along x does not stop an x motion.
     v1, v2 = np.array([0.0, 0.6, 0.8]), np.array([0.0, -0.6, 0.8])
-    assert K._comply(u, [1, 2], [v1, v2]) == pytest.approx([0.0, 0.0, 0.0])
+    assert compliant_velocity(u, [1, 2], [v1, v2]) == pytest.approx([0.0, 0.0, 0.0])
 
 
 def test_an_oblique_stop_pushes_along_the_faces_normal():

@@ -1,0 +1,118 @@
+"""The kinematic backend: LLAMA's motions on exact geometry, without dynamics.
+
+DESIGN.md 10: a backend of :class:`lama.sim.protocol.ManipulatorBackend` over a
+:class:`lama.spatial.world.World`.  The hand is the thesis's disembodied hand
+(IV.5, :meth:`lama.spatial.world.Manipulator.hand`): a wrist and two fingers;
+the parts it holds move with it (``World.attach`` / ``World.moved``).  The
+vise's jaws (VG) and its rotation about the table's y axis (VRY) move the
+vise and the parts it clamps.  Collisions are decided by coal's signed
+distance between the convex pieces of :class:`lama.spatial.intersection.Solid`
+(true cylinders, circumscribed bores), the project's one collision model.
+
+The model (deterministic; every constant is documented where it is defined, in
+:mod:`~lama.sim.kinematic.contact`, :mod:`~lama.sim.kinematic.compliance` and
+:mod:`~lama.sim.kinematic.backend`, and re-exported here):
+
+- *Rigid stops.*  A motion moves its solids until one of them first touches
+  something it moves toward.  Touching is a gap of at most
+  :data:`CONTACT_GAP`; moving along a surface one already touches (a part held
+  on the table and slid over it) is not moving toward it.  For a translation
+  the first contact is found exactly: for two convex pieces the signed
+  distance along a straight translation is a convex function of the distance
+  travelled, so Newton's method from the start never passes the root, and a
+  pair whose distance is not decreasing at the start never meets
+  (:func:`~lama.sim.kinematic.contact.toi_translation`).  For a rotation the
+  first contact is found by conservative advancement on the signed distance,
+  bounded by the fastest closing speed along the separating direction
+  (Mirtich's), and located to within :data:`PROBE_FRACTION` of the
+  manipulator's RESOLUTION (:func:`~lama.sim.kinematic.contact.toi_general`).
+- *Quasi-static force.*  Away from contact every reading is 0 (no gravity,
+  no inertia) except the squeeze of a grip (or vise) that holds a part.  At a
+  rigid stop the force rises from 0: the hand pushes along the sum of the
+  blocking contacts' normals (so a guard on the moving axis reads exactly its
+  threshold at a face normal to the motion; an oblique face shares the force
+  between axes); a rotation, a grip or the vise pushes about or along its own
+  axis.  The wrist's torque is that force's about the hand's origin, applied
+  at the mean of coal's witness
+  points of the blocking contacts (one point per touching pair of pieces; for
+  a face contact, one point of the face).  The motion ends by FORCE at the
+  least force at which its WHILE condition fails, its WITH push force is
+  reached, or a wrist reading or the moving axis's own reading reaches
+  EMERGENCY-STOP (a grip's steady squeeze on a held part does not count); the
+  readings reported are those at that force (the threshold).  If none of
+  these happens below :data:`MAX_FORCE`, the servo's limit, the motion stalls
+  there and ends by TIME after :data:`STALL_TIME` seconds (thesis V.3.2).  A
+  motion whose WHILE condition fails at its start does not move: FORCE, no
+  displacement, no time.
+- *Compliance* (WITH (YFORCE = 0.) while X moves: Y complies).  An axis told
+  to hold a force of 0 is free: contacts move it, nothing else does, and it
+  carries no force.  When a contact would block the motion, the hand's
+  velocity over the complying axes is changed to the least one that keeps
+  every touching contact from closing (a small quadratic programme solved
+  exactly by active sets,
+  :func:`~lama.sim.kinematic.compliance.compliant_velocity`), so the hand
+  slides along inclined surfaces and chamfers and stays where it was pushed;
+  if no such velocity exists (a face square to the motion, a jam) the motion
+  is blocked and the force rises as above.  An axis told to hold a non-zero
+  force f presses: before the motion and every
+  :data:`PRESS_SEGMENT_RESOLUTIONS` resolutions of travel it moves in the
+  direction of f's sign until it touches (at most to its limit), then complies
+  as a free axis; it reads f while it touches and 0 when there is nothing to
+  press on.  A complying axis stops at its limit as at a wall.  Compliance is
+  modelled for the hand's X Y Z during hand translations only.
+- *Grip.*  Closing G moves the fingers toward each other.  A finger that meets
+  a free part (one held by nothing) pushes it along (a centring grasp); when
+  the part meets the other finger the grip is squeezing it: the force rises
+  as at any stop and, when the motion ends by FORCE or TIME, the part is held
+  (attached to the HAND) with that squeeze, which GFORCE then reads.  Closing
+  on nothing stops at 0, the minimum, by POSITION.  Opening G releases every
+  part the hand holds; a released part stays where it is (no gravity).  The
+  vise's VG does the same with its moving jaw against the fixed jaw (parts
+  clamped are held by the VISE); VRY turns the jaws and what they clamp about
+  the table's y axis through the vise's grip frame, while the base stays on
+  the table and is no obstacle to what the jaws turn.  A hand motion does not
+  push parts: a part in the way is a rigid stop.  The hand's own pieces (the
+  fingers slide under the wrist) and the vise's never collide with each other.
+- *Limits.*  A target of X Y Z R or VRY beyond its limit is refused
+  (:class:`~lama.sim.protocol.MotionRejected`) before anything moves; G and VG
+  targets are clamped to their range (fingers close fully, open fully).  A
+  force-driven motion with no distance pushes at most to the axis's limit.
+- *Time.*  A motion takes its longest axis's travel over that axis's speed
+  (:data:`SPEED_TRANSLATION`, :data:`SPEED_ROTATION`, :data:`SPEED_GRIP`),
+  plus :data:`STALL_TIME` when it ends by TIME.
+- Not modelled: rotating and gripping at once, moving the hand and the vise
+  at once (both refused), rotations other than R and VRY, friction, pushing by
+  the hand, the manipulator's ACCURACY (positions are exact; the physics
+  backend samples errors).
+"""
+
+from lama.sim.kinematic.backend import (
+    MAX_EVENTS,
+    PRESS_SEGMENT_RESOLUTIONS,
+    SPEED_GRIP,
+    SPEED_ROTATION,
+    SPEED_TRANSLATION,
+    STALL_TIME,
+    KinematicBackend,
+)
+from lama.sim.kinematic.compliance import MAX_FORCE
+from lama.sim.kinematic.contact import CONTACT_GAP
+from lama.sim.protocol import DEFAULT_REACH_Z, DEFAULT_START_HEIGHT
+from lama.tolerances import NORMAL_SNAP, PROBE_FRACTION, SLOPE_EPS
+
+__all__ = [
+    "CONTACT_GAP",
+    "DEFAULT_REACH_Z",
+    "DEFAULT_START_HEIGHT",
+    "KinematicBackend",
+    "MAX_EVENTS",
+    "MAX_FORCE",
+    "NORMAL_SNAP",
+    "PRESS_SEGMENT_RESOLUTIONS",
+    "PROBE_FRACTION",
+    "SLOPE_EPS",
+    "SPEED_GRIP",
+    "SPEED_ROTATION",
+    "SPEED_TRANSLATION",
+    "STALL_TIME",
+]
