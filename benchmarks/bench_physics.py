@@ -26,7 +26,7 @@ import mujoco
 
 from lama.constraints.placement import build_world
 from lama.read import load
-from lama.sim.physics import PhysicsBackend, PhysicsOptions, inoue_start
+from lama.sim.physics import PhysicsBackend, PhysicsOptions
 from lama.sim.protocol import AxisMotion, MotionCommand
 from lama.units import INCH
 
@@ -36,9 +36,11 @@ NOMINAL = dict(sample_uncertainty=False, positioning_error=False)
 
 
 def _world():
+    """The Inoue cell as read and the start it states (the PIN held by the HAND,
+    the BLOCK clamped by the VISE, the MANIPULATOR's START)."""
     model = load(CELL)
     world, _ = build_world(model.cell, dict(model.parts))
-    return inoue_start(world)
+    return world, dict(world.manipulator.start)
 
 
 def _bare(backend: PhysicsBackend, seconds: float) -> tuple[float, float]:
