@@ -143,6 +143,8 @@ def kinematic(world, start):
 
 # --- the physical backend: MuJoCo, seeded errors, a 1 kHz controller ----------------------------
 
+from lama.sim.registry import backend_at
+
 try:
     from lama.sim import mjcf
     from lama.sim import physics as ph
@@ -226,7 +228,7 @@ PHYSICS_OPTIONS = ph.PhysicsOptions(penetration_every=0) if ph is not None else 
 
 
 def physical(world, start):
-    return ph.PhysicsBackend(world, PHYSICS_SEED, start, PHYSICS_OPTIONS)
+    return backend_at("physics", world, PHYSICS_SEED, start, PHYSICS_OPTIONS)
 
 
 #: Every backend the behavioural suite runs on.

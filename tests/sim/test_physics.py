@@ -27,21 +27,28 @@ from lama.sim.physics import (  # noqa: E402
     PhysicsBackend,
     PhysicsOptions,
     cylinder_depth,
-    inoue_start,
     polytope_depth,
 )
 from lama.sim.physics.penetration import _box_shape, _cylinder_overlap  # noqa: E402
+from lama.sim.registry import backend_at  # noqa: E402
+from lama.sim.start import Sampling  # noqa: E402
 from lama.sim.protocol import AxisMotion, ForceTest, ManipulatorBackend, MotionCommand, MotionRejected, Termination  # noqa: E402
 from tests._shared import world_from
 
-INCH = 0.0254
+from lama.units import INCH  # noqa: E402
 CELL = Path(__file__).resolve().parents[2] / "src" / "lama" / "examples" / "inoue" / "cell.lama"
 PIN_RADIUS = 0.0805 * INCH
 HOLE_RADIUS = 0.081 * INCH
 CLEARANCE = HOLE_RADIUS - PIN_RADIUS
 FACE_X = -0.25 * INCH  # the block's front face
 PIN_HALF = 0.275 * INCH
-NOMINAL = PhysicsOptions(sample_uncertainty=False, positioning_error=False)
+#: Nominal geometry: neither the parts' uncertainty nor the hand's positioning error drawn.
+NOMINAL = Sampling(uncertainty=False, positioning_error=False)
+
+
+def physics(world, seed, start=None, options=None, sampling=Sampling()):
+    """The physical backend on ``world``, its errors drawn from ``seed`` (lama.sim.start)."""
+    return backend_at("physics", world, seed, start, options, sampling)
 FITS = Relation("FITS-IN", (Ref(("PIN", "PIN-BODY")), Ref(("BLOCK", "HOLE"))))
 
 
@@ -49,7 +56,8 @@ FITS = Relation("FITS-IN", (Ref(("PIN", "PIN-BODY")), Ref(("BLOCK", "HOLE"))))
 def inoue():
     model = load(CELL)
     world, _ = build_world(model.cell, dict(model.parts))
-    return inoue_start(world)
+    # The cell states its start: the PIN in the hand, the BLOCK in the vise, the hand's axes.
+    return world, dict(world.manipulator.start)
 
 
 @pytest.fixture(scope="module")
@@ -102,7 +110,7 @@ def test_model_has_one_mesh_per_convex_piece_and_the_mechanism(inoue):
 
 
 def test_backend_is_a_manipulator_backend_and_rejects_unreachable_targets(post_world):
-    b = PhysicsBackend(post_world, seed=0, start={"Z": 1.0 * INCH})
+    b = physics(post_world, seed=0, start={"Z": 1.0 * INCH})
     assert isinstance(b, ManipulatorBackend)
     assert b.axes == ("X", "Y", "Z", "R", "G", "VRY", "VG")
     with pytest.raises(MotionRejected):
@@ -175,7 +183,7 @@ def test_polytope_depth_is_the_separating_axis_overlap():
 
 def test_guarded_z_stops_at_the_contact_height_within_the_resolution(post_world):
     top = 0.5 * INCH
-    b = PhysicsBackend(post_world, seed=1, start={"Z": 0.6 * INCH}, options=PhysicsOptions(positioning_error=False))
+    b = physics(post_world, seed=1, start={"Z": 0.6 * INCH}, sampling=Sampling(positioning_error=False))
     res = move(b, "Z", -0.3 * INCH, guard=ForceTest("ZFORCE", "<", 1.0))
     assert res.termination is Termination.FORCE
     assert res.forces.z <= -1.0  # pushing down reads negative
@@ -187,8 +195,8 @@ def test_guarded_z_stops_at_the_contact_height_within_the_resolution(post_world)
 
 
 def test_positions_read_the_commanded_frame_offset_by_the_sampled_error(post_world):
-    b = PhysicsBackend(post_world, seed=4, start={"Z": 0.6 * INCH})
-    ex, ey, ez = b.errors.hand
+    b = physics(post_world, seed=4, start={"Z": 0.6 * INCH})
+    ex, ey, ez = b.start.hand_error
     acc = post_world.manipulator.accuracy
     assert max(abs(ex), abs(ey), abs(ez)) <= acc and max(abs(ex), abs(ey), abs(ez)) > 0
     assert b.position("Z") == pytest.approx(0.6 * INCH, abs=b.resolution / 2)
@@ -196,13 +204,13 @@ def test_positions_read_the_commanded_frame_offset_by_the_sampled_error(post_wor
     move(b, "Z", -0.3 * INCH, guard=ForceTest("ZFORCE", "<", 1.0))
     # It stops where the post really is, which the encoders read shifted by the error.
     assert b.position("Z") == pytest.approx(0.5 * INCH - ez, abs=b.resolution)
-    same = PhysicsBackend(post_world, seed=4, start={"Z": 0.6 * INCH})
-    other = PhysicsBackend(post_world, seed=5, start={"Z": 0.6 * INCH})
-    assert same.errors == b.errors and other.errors.hand != b.errors.hand
+    same = physics(post_world, seed=4, start={"Z": 0.6 * INCH})
+    other = physics(post_world, seed=5, start={"Z": 0.6 * INCH})
+    assert same.start.hand_error == b.start.hand_error and same.start.sensor_bias == b.start.sensor_bias and other.start.hand_error != b.start.hand_error
 
 
 def test_the_wrist_sensor_detects_contact_within_one_control_tick(post_world):
-    b = PhysicsBackend(post_world, seed=2, start={"Z": 0.52 * INCH}, options=PhysicsOptions(record=True))
+    b = physics(post_world, seed=2, start={"Z": 0.52 * INCH}, options=PhysicsOptions(record=True))
     res = move(b, "Z", -0.05 * INCH, guard=ForceTest("ZFORCE", "<", 0.3))
     assert res.termination is Termination.FORCE
     trace = b.trace
@@ -214,7 +222,7 @@ def test_the_wrist_sensor_detects_contact_within_one_control_tick(post_world):
 
 
 def test_closing_the_grip_on_a_part_measures_its_width(pin_on_table):
-    b = PhysicsBackend(pin_on_table, seed=3, start={"Z": 0.03 * INCH, "G": 0.3 * INCH})
+    b = physics(pin_on_table, seed=3, start={"Z": 0.03 * INCH, "G": 0.3 * INCH})
     res = move(b, "G", -0.3 * INCH, guard=ForceTest("GFORCE", "<", 5.0))
     assert res.termination is Termination.FORCE
     assert res.forces.g >= 5.0
@@ -237,8 +245,9 @@ def test_a_part_gripped_on_its_support_comes_to_rest_reading_minus_its_weight(bl
     # Seed 0's hand offset (35 um in x) makes the first finger push the block
     # across the table before the second meets it: with pads of a constant 0.9999
     # impedance it then rocked in the grip for ever (lama.sim.physics.holds, "The pads").
-    b = PhysicsBackend(block_on_table, seed=0, start={"Z": 0.3 * INCH, "G": 1.02 * INCH},
-                       options=PhysicsOptions(sensor_noise=False, penetration_every=0))
+    b = physics(block_on_table, seed=0, start={"Z": 0.3 * INCH, "G": 1.02 * INCH},
+                       options=PhysicsOptions(sensor_noise=False, penetration_every=0),
+                sampling=Sampling(sensor_bias=False))
     res = move(b, "G", -0.1 * INCH, guard=ForceTest("GFORCE", "<", 5.0))
     assert res.termination is Termination.FORCE and b.held() == ("BLOCK",)
     weight = b.model.body_mass[b.model.body("BLOCK").id] * mjcf.GRAVITY
@@ -256,7 +265,7 @@ def test_a_part_gripped_on_its_support_comes_to_rest_reading_minus_its_weight(bl
 
 
 def test_closing_the_grip_on_nothing_reaches_the_minimum(post_world):
-    b = PhysicsBackend(post_world, seed=3, start={"Z": 1.0 * INCH, "G": 0.2 * INCH})
+    b = physics(post_world, seed=3, start={"Z": 1.0 * INCH, "G": 0.2 * INCH})
     res = move(b, "G", -0.3 * INCH, guard=ForceTest("GFORCE", "<", 5.0))
     assert res.termination is Termination.POSITION
     assert b.position("G") == 0.0
@@ -266,8 +275,8 @@ def test_closing_the_grip_on_nothing_reaches_the_minimum(post_world):
 def test_the_vise_holds_a_part_against_a_push_and_a_weak_clamp_lets_it_slip(inoue):
     world, start = inoue
     for clamp_force, holds in ((20.0, True), (1.0, False)):
-        b = PhysicsBackend(world, seed=0, start=start,
-                           options=PhysicsOptions(sample_uncertainty=False, positioning_error=False, clamp_force=clamp_force,
+        b = physics(world, seed=0, start=start,
+                           sampling=NOMINAL, options=PhysicsOptions(clamp_force=clamp_force,
                                                   speed_guarded=5e-3))
         assert b.clamped() == ("BLOCK",)
         move(b, "Y", 0.2 * INCH)  # the pin's tip beside the hole, in front of the face
@@ -285,7 +294,7 @@ def test_the_vise_holds_a_part_against_a_push_and_a_weak_clamp_lets_it_slip(inou
 
 def test_an_aligned_insertion_penetrates_less_than_a_fifth_of_the_clearance(inoue):
     world, start = inoue
-    b = PhysicsBackend(world, seed=11, start=start, options=PhysicsOptions(sample_uncertainty=False, positioning_error=False))
+    b = physics(world, seed=11, start=start, sampling=NOMINAL)
     move(b, "X", 0.095 * INCH)  # the tip 0.005 in from the face
     res = b.execute(MotionCommand((AxisMotion("X", 0.5 * INCH, push=3.0),), emergency_stop=30.0,
                                   comply={"Y": 0.0, "Z": 0.0}))
@@ -299,8 +308,8 @@ def test_an_aligned_insertion_penetrates_less_than_a_fifth_of_the_clearance(inou
 def test_a_rigid_peg_pushed_at_a_tilt_jams_and_ends_by_time(inoue):
     world, start = inoue
     theta = 0.02
-    b = PhysicsBackend(world, seed=0, start=start,
-                       options=PhysicsOptions(grasp="rigid", sample_uncertainty=False, positioning_error=False,
+    b = physics(world, seed=0, start=start,
+                       sampling=NOMINAL, options=PhysicsOptions(grasp="rigid",
                                               speed_guarded=5e-3, stall_time=0.15))
     move(b, "R", theta)
     move(b, "Y", -tip(b)[1])  # the tip's centre on the hole's axis
@@ -322,12 +331,12 @@ def test_a_rigid_peg_pushed_at_a_tilt_jams_and_ends_by_time(inoue):
 
 def test_the_world_read_back_is_the_simulated_state(inoue):
     world, start = inoue
-    b = PhysicsBackend(world, seed=5, start=start)
+    b = physics(world, seed=5, start=start)
     w = b.world
     assert w.parts["PIN"].holder == "HAND" and w.parts["BLOCK"].holder == "VISE"
     assert w.parts["PIN"].pose.is_close(b.part_pose("PIN"), tol=1e-12)
     # The block's sampled error moved it (and the vise) within its declared bounds.
-    err = b.errors.parts["BLOCK"]
+    err = b.start.part_errors["BLOCK"]
     shift = w.parts["BLOCK"].pose.translation - world.parts["BLOCK"].pose.translation
     assert np.all(np.abs(shift) <= 0.005 * INCH + 1e-6) and np.any(np.abs(shift) > 1e-6)
     assert abs(math.atan2(err.rotation[1, 0], err.rotation[0, 0])) <= math.radians(0.5) + 1e-9
@@ -337,8 +346,8 @@ def test_the_world_read_back_is_the_simulated_state(inoue):
 
 def test_a_complying_axis_presses_with_the_force_it_is_told(inoue):
     world, start = inoue
-    b = PhysicsBackend(world, seed=12, start=start,
-                       options=PhysicsOptions(sample_uncertainty=False, positioning_error=False, record=True))
+    b = physics(world, seed=12, start=start,
+                       sampling=NOMINAL, options=PhysicsOptions(record=True))
     move(b, "X", 0.1 * INCH + 2e-3)  # 2 mm into the hole, aligned
     assert tip(b)[0] - FACE_X == pytest.approx(2e-3, abs=5e-5)
     y0 = b.true_position("Y")
@@ -356,9 +365,9 @@ def test_a_weld_grasp_slips_when_the_load_exceeds_the_grip(inoue):
     world, start = inoue
     slid = {}
     for grip in (15.0, 1.0):
-        b = PhysicsBackend(world, seed=0, start=start,
-                           options=PhysicsOptions(grasp="weld", grip_force=grip, sample_uncertainty=False,
-                                                  positioning_error=False, speed_guarded=5e-3))
+        b = physics(world, seed=0, start=start,
+                           sampling=NOMINAL, options=PhysicsOptions(grasp="weld", grip_force=grip,
+                                                  speed_guarded=5e-3))
         before = b.true_hand_pose().inverse().apply(b.part_pose("PIN").translation)
         move(b, "Y", 0.2 * INCH)
         move(b, "X", 0.09 * INCH)
@@ -372,7 +381,7 @@ def test_a_weld_grasp_slips_when_the_load_exceeds_the_grip(inoue):
 
 def test_the_vise_turns_what_it_clamps_and_opening_it_lets_go(inoue):
     world, start = inoue
-    b = PhysicsBackend(world, seed=0, start=start, options=NOMINAL)
+    b = physics(world, seed=0, start=start, sampling=NOMINAL)
     move(b, "Z", 0.6 * INCH)  # the hand well above the vise
     before = b.part_pose("BLOCK")
     res = move(b, "VRY", 0.1)
@@ -387,7 +396,7 @@ def test_the_vise_turns_what_it_clamps_and_opening_it_lets_go(inoue):
 
 def test_simult_axes_move_together_and_a_steady_squeeze_does_not_trip_the_emergency_stop(inoue):
     world, start = inoue
-    b = PhysicsBackend(world, seed=6, start=start, options=PhysicsOptions(sample_uncertainty=False))
+    b = physics(world, seed=6, start=start, sampling=Sampling(uncertainty=False))
     assert b.forces().g > 10.0  # the pin is gripped with 15 N
     x0, y0, z0 = (b.position(a) for a in ("X", "Y", "Z"))
     res = b.execute(MotionCommand((AxisMotion("Z", 0.2 * INCH), AxisMotion("Y", -0.1 * INCH)), emergency_stop=5.0))

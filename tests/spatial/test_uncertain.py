@@ -8,7 +8,7 @@ import pytest
 
 from lama.geometry.decompose import decompose
 from lama.spatial.uncertain import interaction_solid, pose_uncertainty
-from lama.sim.physics import PhysicsBackend
+from lama.sim.start import draw_start
 
 from tests.grasp._helpers import example_world
 
@@ -32,11 +32,11 @@ def test_a_resting_part_keeps_its_support():
 
 @pytest.mark.parametrize("seed", range(4))
 def test_the_physical_backends_samples_lie_in_the_interaction_volumes(seed):
-    """The clamped block and the vise, wherever the physical backend draws them,
+    """The clamped block and the vise, wherever the start sampler (every backend's) draws them,
     lie inside their interaction volumes (every vertex of every convex piece)."""
     w = example_world("inoue/cell.lama")
-    errors = PhysicsBackend(w, seed=seed, start=dict(w.manipulator.start)).errors
-    for name, err in (("BLOCK", errors.parts["BLOCK"]), ("VISE", errors.vise)):
+    start = draw_start(w, seed)  # the one sampler, which every backend starts from
+    for name, err in (("BLOCK", start.part_errors["BLOCK"]), ("VISE", start.vise_error)):
         assert np.abs(err.translation).max() > 0.0  # the sample really moves it
         cover = [pc.polyhedron for pc in interaction_solid(w, name).pieces]
         placed = w.placed(name)

@@ -19,7 +19,8 @@ from typing import Mapping
 
 from lama.errors import LamaUserError
 from lama.sim.protocol import ManipulatorBackend
-from lama.sim.start import StartState
+from lama.sim.start import Sampling, StartState, draw_start
+from lama.spatial.world import World
 
 
 @dataclass(frozen=True)
@@ -75,4 +76,13 @@ def build_backend(name: str, start: StartState, options=None) -> ManipulatorBack
     return cls(start, options)
 
 
-__all__ = ["BACKENDS", "BackendEntry", "backend_class", "backend_names", "build_backend", "options_class"]
+def backend_at(name: str, world: World, seed: int = 0, start: Mapping[str, float] | None = None, options=None,
+               sampling: Sampling = Sampling()) -> ManipulatorBackend:
+    """Backend ``name`` on ``world`` from ``seed``: :func:`lama.sim.start.draw_start`
+    (``start``: the commanded axes, default the cell's MANIPULATOR START;
+    ``sampling``: which declared errors are drawn), then :func:`build_backend`."""
+    return build_backend(name, draw_start(world, seed, sampling, start), options)
+
+
+__all__ = ["BACKENDS", "BackendEntry", "backend_at", "backend_class", "backend_names", "build_backend",
+           "options_class"]

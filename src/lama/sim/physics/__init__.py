@@ -22,16 +22,18 @@ The model, module by module (each module's notes describe its part):
   models, slipping, the pads' compliant skin.
 - :mod:`~lama.sim.physics.penetration`: penetration measured on the true
   solids on every control tick, never from MuJoCo's reported depths.
-- :mod:`~lama.sim.physics.backend`: :class:`PhysicsBackend` itself: the errors
-  a run's seed draws (the manipulator's ACCURACY and RESOLUTION, thesis I.1; the
-  parts' UNCERTAINTY, LANGUAGE.md 4), the start's grasps and settling, and the
-  protocol's views, the final state :attr:`PhysicsBackend.world` among them.
+- :mod:`~lama.sim.physics.backend`: :class:`PhysicsBackend` itself, built from a
+  trial's :class:`lama.sim.start.StartState` (the errors its seed drew: the
+  manipulator's ACCURACY, thesis I.1, the parts' UNCERTAINTY, LANGUAGE.md 4, the
+  sensor's bias; drawn by the one sampler, :func:`lama.sim.start.draw_start`),
+  the start's grasps and settling, the encoders' RESOLUTION, and the protocol's
+  views, the final state :attr:`PhysicsBackend.world` among them.
 
 Not modelled: rotations RX, RY, VRX, VRZ (the Little Robot lacks them); errors
 of R, G and the vise; the servos' own dynamics beyond a stiff position loop.
 """
 
-from lama.sim.physics.backend import PhysicsBackend, PhysicsOptions, SampledErrors, hand_start_holding, inoue_start
+from lama.sim.physics.backend import PhysicsBackend, PhysicsOptions
 from lama.sim.physics.constants import (
     ACCELERATION,
     ADMITTANCE_ROTATION,
@@ -55,8 +57,6 @@ from lama.sim.physics.constants import (
     ROTATION_RADIUS,
     ROTATION_SPEED_FREE,
     ROTATION_SPEED_GUARDED,
-    SENSOR_BIAS_FORCE,
-    SENSOR_BIAS_TORQUE,
     SENSOR_NOISE_FORCE,
     SENSOR_NOISE_GRIP,
     SENSOR_NOISE_TORQUE,
@@ -99,9 +99,6 @@ __all__ = [
     "ROTATION_RADIUS",
     "ROTATION_SPEED_FREE",
     "ROTATION_SPEED_GUARDED",
-    "SampledErrors",
-    "SENSOR_BIAS_FORCE",
-    "SENSOR_BIAS_TORQUE",
     "SENSOR_NOISE_FORCE",
     "SENSOR_NOISE_GRIP",
     "SENSOR_NOISE_TORQUE",
@@ -115,7 +112,5 @@ __all__ = [
     "STOP_SETTLE_TIME",
     "TickSample",
     "cylinder_depth",
-    "hand_start_holding",
-    "inoue_start",
     "polytope_depth",
 ]

@@ -35,16 +35,13 @@ simulated poses, what the hand and the vise hold attached), for
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
-from types import MappingProxyType
 from typing import Mapping
 
 import mujoco
-import numpy as np
 
 from lama.errors import LamaModelError
-from lama.geometry.frame import Frame, rot_x, rot_y, rot_z
+from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.sim import mjcf
 from lama.sim.physics.constants import (
     AXES,
@@ -53,8 +50,6 @@ from lama.sim.physics.constants import (
     GRIP_FORCE,
     ROTATION_RADIUS,
     ROTATIONS,
-    SENSOR_BIAS_FORCE,
-    SENSOR_BIAS_TORQUE,
     SETTLE_RAMP,
     SETTLE_TIME,
     SPEED_FREE,
@@ -65,9 +60,9 @@ from lama.sim.physics.constants import (
 from lama.sim.physics.controller import Controller, TickSample
 from lama.sim.physics.holds import Holds, held_width
 from lama.sim.physics.penetration import PenetrationMeter, PenetrationReport
-from lama.sim.protocol import Forces, ManipulatorViews, MotionRejected
+from lama.sim.protocol import Forces, ManipulatorViews, MotionRejected, little_robot_axes
+from lama.sim.start import StartState
 from lama.spatial.world import Placed, World
-from lama.units import INCH
 from lama.tolerances import OVERLAP_EPS
 
 
@@ -76,9 +71,10 @@ class PhysicsOptions:
     """Every knob of a physical run (defaults: :mod:`lama.sim.physics.constants`).
 
     ``grasp`` (the hand): ``"friction"``, ``"weld"`` or ``"rigid"``; ``clamp``
-    (the vise): ``"friction"`` or ``"weld"`` (:mod:`lama.sim.physics.holds`).  ``sample_uncertainty``,
-    ``positioning_error``, ``sensor_noise``: switch the sampled errors off for
-    tests on nominal geometry.  ``penetration_every``: control ticks between
+    (the vise): ``"friction"`` or ``"weld"`` (:mod:`lama.sim.physics.holds`).  ``sensor_noise``:
+    switch the per-tick sensor noise off (the start's errors, the sensor's bias
+    among them, are the :class:`lama.sim.start.StartState`'s: see
+    :class:`lama.sim.start.Sampling`).  ``penetration_every``: control ticks between
     penetration measurements (1: every tick; 0: never).  ``record``: keep a
     :class:`TickSample` per control tick of the last motion
     (:attr:`PhysicsBackend.trace`).
@@ -88,8 +84,6 @@ class PhysicsOptions:
     clamp: str = "weld"
     grip_force: float = GRIP_FORCE
     clamp_force: float = CLAMP_FORCE
-    sample_uncertainty: bool = True
-    positioning_error: bool = True
     sensor_noise: bool = True
     stall_time: float = STALL_TIME
     penetration_every: int = 1
@@ -106,48 +100,31 @@ class PhysicsOptions:
             raise ValueError("expected penetration_every >= 0")
 
 
-@dataclass(frozen=True)
-class SampledErrors:
-    """What a run's seed drew: the hand's X Y Z offsets (metres), the wrist sensor's
-    bias (fx fy fz tx ty tz), each sampled part's pose error (a world-to-world
-    frame applied to its nominal pose) and the vise's."""
-
-    hand: tuple[float, float, float]
-    sensor_bias: tuple[float, ...]
-    parts: Mapping[str, Frame]
-    vise: Frame
-
-    def __post_init__(self):
-        object.__setattr__(self, "parts", MappingProxyType(dict(self.parts)))
-
-
 class PhysicsBackend(Controller, Holds, ManipulatorViews):
     """The Little Robot simulated in MuJoCo (see :mod:`lama.sim.physics`).
 
-    ``world`` is the cell as the program believes it (parts held by the HAND
-    start gripped, by the VISE clamped); ``seed`` draws every error of the run
-    (:class:`SampledErrors`); ``start`` gives the commanded axis positions
-    (default :func:`lama.sim.mjcf.default_start`).
+    ``start`` is the trial's :class:`lama.sim.start.StartState`: the cell as the
+    program believes it (``start.nominal``; parts held by the HAND start
+    gripped, by the VISE clamped), the cell as it really is (``start.world``),
+    the axes commanded and true, the sensor's bias, and the stream of the
+    per-tick sensor noise (:meth:`lama.sim.start.StartState.noise_generator`).
+    ``options``: :class:`PhysicsOptions` (None: the defaults).  Build it by name
+    with :func:`lama.sim.registry.build_backend`.
     """
 
-    def __init__(self, world: World, seed: int, start: Mapping[str, float] | None = None,
-                 options: PhysicsOptions = PhysicsOptions()):
+    def __init__(self, start: StartState, options: PhysicsOptions | None = None):
+        options = PhysicsOptions() if options is None else options
+        self._start = start
         self._options = options
-        self._rng = np.random.default_rng(seed)
-        self._seed = seed
+        self._rng = start.noise_generator()
+        self._seed = start.seed
+        world = start.nominal
         self._nominal = world
         m = world.manipulator
         self._manipulator = m
-        self._axes = tuple("R" if a == "RZ" else a for a in m.axes)
+        self._axes = little_robot_axes(m)
         self._limits = mjcf.axis_limits(world)
-        commanded = mjcf.default_start(world)
-        for k, v in dict(start or {}).items():
-            key = "R" if k == "RZ" else k
-            if key not in commanded:
-                raise LamaModelError(f"expected a start position of an axis ({' '.join(commanded)}), found {k}")
-            commanded[key] = float(v)
-        self._errors = self._sample(world)
-        true_world, true_start = self._true_start(world, commanded)
+        true_world, true_start = start.world, dict(start.axes)
         self._world0 = true_world
         width = held_width(true_world, true_start, m)
         if width is not None:
@@ -168,66 +145,12 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         self._trace: list[TickSample] = []
         self._setpoint = {a: true_start[a] for a in AXES}
         self._forces = Forces()
+        self._peak = dict.fromkeys(Forces.__slots__, 0.0)
         self._start_grasps(true_world, true_start)
         self._check_clear()
         self._settle()
 
     # --- setup ------------------------------------------------------------------------------
-    def _sample(self, world: World) -> SampledErrors:
-        rng = self._rng
-        opt = self._options
-        acc = self._manipulator.accuracy if opt.positioning_error else 0.0
-        hand = tuple(float(rng.uniform(-acc, acc)) if acc > 0 else 0.0 for _ in range(3))
-        if opt.sensor_noise:
-            bias = tuple(float(rng.uniform(-SENSOR_BIAS_FORCE, SENSOR_BIAS_FORCE)) for _ in range(3)) + tuple(
-                float(rng.uniform(-SENSOR_BIAS_TORQUE, SENSOR_BIAS_TORQUE)) for _ in range(3))
-        else:
-            bias = (0.0,) * 6
-        parts: dict[str, Frame] = {}
-        vise = Frame.identity()
-        for name in sorted(world.parts):
-            placed = world.parts[name]
-            u = placed.uncertainty
-            if not opt.sample_uncertainty or placed.holder == "HAND" or placed.holder not in (None, "VISE"):
-                continue
-            if u.position == 0.0 and u.angle == 0.0 and u.tilt == 0.0:
-                continue
-            resting = placed.holder is None
-            d = np.array([rng.uniform(-u.position, u.position) if u.position > 0 else 0.0 for _ in range(3)])
-            yaw = float(rng.uniform(-u.angle, u.angle)) if u.angle > 0 else 0.0
-            tx = float(rng.uniform(-u.tilt, u.tilt)) if u.tilt > 0 else 0.0
-            ty = float(rng.uniform(-u.tilt, u.tilt)) if u.tilt > 0 else 0.0
-            if resting:
-                d[2] = 0.0
-                tx = ty = 0.0
-            rot = rot_z(yaw) @ rot_y(ty) @ rot_x(tx)
-            p = placed.pose.translation
-            err = Frame(rot, d + p - rot @ p, check=False)
-            parts[name] = err
-            if placed.holder == "VISE" and vise == Frame.identity():
-                vise = err
-        return SampledErrors(hand, bias, parts, vise)
-
-    def _true_start(self, world: World, commanded: dict[str, float]) -> tuple[World, dict[str, float]]:
-        err = self._errors
-        true_start = dict(commanded)
-        for i, axis in enumerate(TRANSLATIONS):
-            true_start[axis] = commanded[axis] + err.hand[i]
-        shift = Frame.translation_only(err.hand)
-        parts = {}
-        for name, placed in world.parts.items():
-            pose = placed.pose
-            if placed.holder == "HAND":
-                pose = shift @ pose
-            elif placed.holder == "VISE":
-                pose = err.vise @ pose
-            elif name in err.parts:
-                pose = err.parts[name] @ pose
-            parts[name] = replace(placed, pose=pose)
-        fixtures = dict(world.fixtures)
-        if "VISE" in fixtures:
-            fixtures["VISE"] = replace(fixtures["VISE"], pose=err.vise @ fixtures["VISE"].pose)
-        return replace(world, parts=parts, fixtures=fixtures), true_start
 
 
     def _index(self) -> None:
@@ -287,6 +210,7 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
                 self._weld(name, False)
         self._forces = self._read()
         self._meter.reset()
+        self._peak = dict.fromkeys(Forces.__slots__, 0.0)  # the program's peaks, not the settling's
 
     # --- the protocol's views ---------------------------------------------------------------------
     @property
@@ -294,9 +218,15 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         return self._seed
 
     @property
-    def errors(self) -> SampledErrors:
-        """The errors this run's seed drew."""
-        return self._errors
+    def start(self) -> StartState:
+        """The start this run was built from (its drawn errors among it)."""
+        return self._start
+
+    @property
+    def peak_forces(self) -> Forces:
+        """The largest magnitude of every reading the controller saw since the
+        start (every control tick; the settling before the first motion excluded)."""
+        return Forces(**self._peak)
 
     @property
     def options(self) -> PhysicsOptions:
@@ -330,7 +260,7 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         return res / ROTATION_RADIUS if axis in ROTATIONS else res
 
     def _offset(self, axis: str) -> float:
-        return self._errors.hand[TRANSLATIONS.index(axis)] if axis in TRANSLATIONS else 0.0
+        return self._start.hand_error[TRANSLATIONS.index(axis)] if axis in TRANSLATIONS else 0.0
 
     def true_position(self, axis: str) -> float:
         """Where the axis really is (no encoder, no offset)."""
@@ -409,30 +339,5 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
             vise = replace(w.vise, opening=min(max(self.true_position("VG"), 0.0), w.vise.max_opening))
             c = vise.grip_frame().translation
             turn = Frame.translation_only(c) @ Frame(rot_y(self.true_position("VRY")), None, check=False) @ Frame.translation_only(-c)
-            fixtures["VISE"] = Placed(vise.part(), self._errors.vise @ turn)
+            fixtures["VISE"] = Placed(vise.part(), self._start.vise_error @ turn)
         return replace(w, vise=vise, fixtures=fixtures, parts=parts)
-
-
-def hand_start_holding(world: World, part: str, grasp_at: float, height: float, rotation: float = math.pi / 2) -> dict[str, float]:
-    """The hand's start (X Y Z R) holding ``part``, a cylinder lying along the hand's
-    -y direction: its fingers centred on the part's axis, ``grasp_at`` metres from
-    the part's BOTTOM end (its -z end) along the axis, the hand's origin ``height``
-    metres below the axis, turned by ``rotation`` about z (the thesis's Inoue
-    layout, V.1.1: R = 90 degrees, the fingers squeezing along the table's y)."""
-    placed = world.parts[part]
-    pose = placed.pose
-    root = placed.part.root_object
-    length = root.primitive.length
-    axis_frame = pose @ root.frame
-    p = axis_frame.apply(np.array([0.0, 0.0, -length / 2.0 + grasp_at]))
-    return {"X": float(p[0]), "Y": float(p[1]), "Z": float(p[2] - height), "R": rotation}
-
-
-def inoue_start(world: World) -> tuple[World, dict[str, float]]:
-    """The start of ``examples/inoue/cell.lama`` (its comments): the PIN held by the
-    HAND on its rear 0.1 in, the hand's origin 0.1 in below its axis; the BLOCK
-    clamped in the VISE.  Returns the World with those holders and the start."""
-    fy = world.manipulator.finger[1]
-    start = hand_start_holding(world, "PIN", fy / 2.0, 0.1 * INCH)
-    w = world.attach("PIN", "HAND").attach("BLOCK", "VISE")
-    return w, start

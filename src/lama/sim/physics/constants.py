@@ -61,10 +61,9 @@ ROTATION_RADIUS = 1.0 * INCH
 #: A driven axis has reached its target when within this fraction of the
 #: RESOLUTION of it (its encoder cannot tell closer).
 POSITION_FRACTION = 0.5
-#: Sensor bias (sampled once a run, uniform within +-) and noise (standard
-#: deviation, every tick): newtons, newton-metres.
-SENSOR_BIAS_FORCE = 0.02
-SENSOR_BIAS_TORQUE = 2e-4
+#: Sensor noise (standard deviation, every tick): newtons, newton-metres.  The
+#: sensor's bias is drawn with the start (lama.sim.start.SENSOR_BIAS_FORCE,
+#: SENSOR_BIAS_TORQUE: uniform within +-, once a trial).
 SENSOR_NOISE_FORCE = 0.01
 SENSOR_NOISE_TORQUE = 1e-4
 SENSOR_NOISE_GRIP = 0.02

@@ -111,8 +111,9 @@ from lama.sim.physics.penetration import PenetrationMeter
 from lama.sim.protocol import AXIS_FIELD, AllOf, Forces, MotionCommand, MotionRejected, MotionResult, Termination
 from lama.tolerances import LENGTH_EPS
 
-if TYPE_CHECKING:  # the backend's options and sampled errors, for the annotations
-    from lama.sim.physics.backend import PhysicsOptions, SampledErrors
+if TYPE_CHECKING:  # the backend's options and its start, for the annotations
+    from lama.sim.physics.backend import PhysicsOptions
+    from lama.sim.start import StartState
 
 
 @dataclass(frozen=True)
@@ -155,8 +156,9 @@ class Controller:
     _model: mujoco.MjModel
     _data: mujoco.MjData
     _options: PhysicsOptions
-    _errors: SampledErrors
+    _start: StartState
     _rng: np.random.Generator
+    _peak: dict[str, float]
     _axes: tuple[str, ...]
     _limits: dict[str, tuple[float, float]]
     _has_vise: bool
@@ -453,11 +455,17 @@ class Controller:
         if self._clamp_welded:
             vg = max(self._clamp_welded.values())
         vry = float(self._data.actuator_force[self._act["VRY"]]) if self._has_vise else 0.0
+        w = w + np.array(self._start.sensor_bias)
         if self._options.sensor_noise:
             rng = self._rng
-            w = w + np.array(self._errors.sensor_bias) + np.concatenate(
-                [rng.normal(0.0, SENSOR_NOISE_FORCE, 3), rng.normal(0.0, SENSOR_NOISE_TORQUE, 3)])
+            w = w + np.concatenate([rng.normal(0.0, SENSOR_NOISE_FORCE, 3), rng.normal(0.0, SENSOR_NOISE_TORQUE, 3)])
             g += float(rng.normal(0.0, SENSOR_NOISE_GRIP))
             vg += float(rng.normal(0.0, SENSOR_NOISE_GRIP))
-        return Forces(x=float(w[0]), y=float(w[1]), z=float(w[2]), rx=float(w[3]), ry=float(w[4]), rz=float(w[5]),
-                      g=g, vry=vry, vg=vg)
+        reading = Forces(x=float(w[0]), y=float(w[1]), z=float(w[2]), rx=float(w[3]), ry=float(w[4]), rz=float(w[5]),
+                         g=g, vry=vry, vg=vg)
+        peak = self._peak
+        for k in peak:
+            v = abs(getattr(reading, k))
+            if v > peak[k]:
+                peak[k] = v
+        return reading
