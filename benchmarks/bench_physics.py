@@ -28,19 +28,24 @@ from lama.constraints.placement import build_world
 from lama.read import load
 from lama.sim.physics import PhysicsBackend, PhysicsOptions
 from lama.sim.protocol import AxisMotion, MotionCommand
+from lama.sim.registry import backend_at
+from lama.sim.start import Sampling
 from lama.units import INCH
 
 CELL = "src/lama/examples/inoue/cell.lama"
 SEED = 1976
-NOMINAL = dict(sample_uncertainty=False, positioning_error=False)
+#: Nominal geometry: neither the parts' uncertainty nor the hand's positioning error drawn.
+NOMINAL = Sampling(uncertainty=False, positioning_error=False)
 
 
-def _world():
-    """The Inoue cell as read and the start it states (the PIN held by the HAND,
-    the BLOCK clamped by the VISE, the MANIPULATOR's START)."""
+def _backend(penetration: bool) -> PhysicsBackend:
+    """The physical backend on the Inoue cell as read, from the start the cell
+    states (the PIN held by the HAND, the BLOCK clamped by the VISE, the
+    MANIPULATOR's START), with or without the penetration measurement."""
     model = load(CELL)
     world, _ = build_world(model.cell, dict(model.parts))
-    return world, dict(world.manipulator.start)
+    options = PhysicsOptions(penetration_every=1 if penetration else 0)
+    return backend_at("physics", world, SEED, dict(world.manipulator.start), options, NOMINAL)
 
 
 def _bare(backend: PhysicsBackend, seconds: float) -> tuple[float, float]:
@@ -77,18 +82,14 @@ def _run(backend: PhysicsBackend, commands) -> float:
 
 
 def free_motion(penetration: bool) -> tuple[float, PhysicsBackend]:
-    world, start = _world()
-    b = PhysicsBackend(world, seed=SEED, start=start,
-                       options=PhysicsOptions(penetration_every=1 if penetration else 0, **NOMINAL))
+    b = _backend(penetration)
     up = MotionCommand((AxisMotion("Z", 0.3 * INCH),), emergency_stop=30.0)
     down = MotionCommand((AxisMotion("Z", -0.3 * INCH),), emergency_stop=30.0)
     return _run(b, [up, down]), b
 
 
 def contact_motion(penetration: bool) -> tuple[float, PhysicsBackend]:
-    world, start = _world()
-    b = PhysicsBackend(world, seed=SEED, start=start,
-                       options=PhysicsOptions(penetration_every=1 if penetration else 0, **NOMINAL))
+    b = _backend(penetration)
     b.execute(MotionCommand((AxisMotion("X", 0.1 * INCH + 0.5e-3),), emergency_stop=30.0))  # 0.5 mm into the hole
     push = MotionCommand((AxisMotion("X", 0.2 * INCH, push=3.0),), emergency_stop=30.0, comply={"Y": 0.0, "Z": 0.0})
     return _run(b, [push]), b
