@@ -41,6 +41,54 @@ TRUE_VOLUME_SIDES = 256
 #: (a CSG mesh in double precision and the analytic inclusion-exclusion value).
 VOLUME_REL_EPS = 1e-9
 
+# --- rounding and degenerate cases ----------------------------------------------
+# What double precision leaves behind, kept apart from the tolerances LAMA
+# decides with (LENGTH_EPS, DIRECTION_EPS, OVERLAP_EPS): these only tell a value
+# that is exact in principle from its computed neighbour.
+
+#: A length (metres) computed by one route and compared with an exact bound, or
+#: with the same length computed by another, is at the bound when within this:
+#: an opening at the hand's maximum, a hand origin on its reach box's side, a
+#: point of a range's line on a box's face, two FINDSPACE answers at the same
+#: distance.  A thousandth of LENGTH_EPS, far above rounding on a cell (~1e-16 m
+#: per metre).
+ROUNDING_LENGTH = 1e-12
+
+#: An angle (radians) within this of a bound (a full turn, the wrap at 2 pi) is
+#: at the bound: the rounding of adding and wrapping angles.
+ROUNDING_ANGLE = 1e-12
+
+#: A quantity made of unit vectors -- a sine (the norm of a cross product), a
+#: cosine, a component -- closer than this to zero is zero: the vectors are
+#: parallel and the axis between them undefined, a direction has no component
+#: there, the Euler angles are in gimbal lock.  Far below DIRECTION_EPS, so
+#: only true degeneracy takes the special case.
+DEGENERATE_EPS = 1e-12
+
+#: ``rotation_between`` turns an opposite direction a half turn about its cross
+#: product with x, or with y when that cross product (a sine) is below this:
+#: any value far from 0 and 1 keeps the axis well conditioned.
+PERPENDICULAR_PICK = 1e-6
+
+#: A planar cross product of two lengths (square metres) within this of zero is
+#: zero: FINDSPACE's footprint hull drops a collinear point and two edges are
+#: parallel (no crossing).  The rounding of products of lengths near a metre.
+ROUNDING_AREA = 1e-18
+
+#: A point of the plane within this (metres) outside FINDSPACE's region is
+#: inside: candidates on the region's sides are computed, not copied.
+REGION_EDGE_EPS = 1e-15
+
+#: A point within this (square metres, its cross product with a clipping edge)
+#: outside a clipping edge of two faces' outlines is inside: LINK's face
+#: overlap keeps the points on the edge.
+CLIP_EDGE_EPS = 1e-15
+
+#: A floor under a denominator that may be zero (a segment of no length, a box
+#: of no volume as a sampling weight, a grasp set of no extent): not a
+#: tolerance, it decides no comparison, it only keeps a quotient finite.
+DIVISION_FLOOR = 1e-300
+
 # --- the spatial model (INTERSECTION, swept volumes, FINDSPACE) ---------------
 
 #: Two solids overlapping by no more than this depth (metres), or apart by no

@@ -51,7 +51,7 @@ from lama.geometry.parts import Part, Resolved
 from lama.geometry.primitives import CurvedSide, Cylinder, Face
 from lama.spatial.intersection import Solid, distance
 from lama.spatial.world import World
-from lama.tolerances import OVERLAP_EPS, RELATION_ANGLE_EPS, RELATION_LENGTH_EPS
+from lama.tolerances import DEGENERATE_EPS, DIVISION_FLOOR, OVERLAP_EPS, RELATION_ANGLE_EPS, RELATION_LENGTH_EPS
 from lama.units import UNIT_ABBREVIATION, length_from_si
 
 
@@ -269,7 +269,7 @@ def evaluate(relation: Relation, world: World, length_tol: float = RELATION_LENG
     if kind == "BETWEEN":
         p, a, b = (g.frame.translation for g in args)
         ab = b - a
-        t = float(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300))
+        t = float(np.dot(p - a, ab) / max(np.dot(ab, ab), DIVISION_FLOOR))
         miss = max(0.0, -t, t - 1.0) * float(np.linalg.norm(ab))
         return _verdict(miss, 0.0, [_finding("projects ", miss, " outside the segment")] if miss else [],
                         length_tol, angle_tol)
@@ -355,7 +355,7 @@ def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, p
     if overlap > 0:
         cos_axis = float(np.dot(pf.axis(2), ha))
         for z in (lo, hi):
-            t = (z - s) / cos_axis if abs(cos_axis) > 1e-12 else 0.0
+            t = (z - s) / cos_axis if abs(cos_axis) > DEGENERATE_EPS else 0.0
             d = inv.apply(pf.translation + t * pf.axis(2))[:2]
             lateral = max(lateral, float((normals @ d).max()))
     findings = []

@@ -44,7 +44,7 @@ from lama.spatial.boxes import Box, Interval
 from lama.spatial.findspace_rotated import convex_hull_2d, nearest_free_point
 from lama.spatial.intersection import IntersectionIndex, Solid
 from lama.spatial.world import Placed, World
-from lama.tolerances import OVERLAP_EPS
+from lama.tolerances import DIRECTION_EPS, OVERLAP_EPS, ROUNDING_LENGTH
 from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION
 
 #: Orientations about the vertical tried for a part placed by SUCH-THAT.
@@ -96,7 +96,7 @@ def _support(world: World, spec: PlaceSpec) -> Support:
             face = world.world_feature(theirs.path)
         except LamaModelError as e:
             raise e.located(theirs.span) from None
-        if not isinstance(face, Face) or face.normal[2] < 1.0 - 1e-9:
+        if not isinstance(face, Face) or face.normal[2] < 1.0 - DIRECTION_EPS:
             continue
         part = world.parts[spec.part].part
         try:
@@ -206,7 +206,7 @@ def solve_placement(world: World, spec: PlaceSpec) -> tuple[Frame, dict]:
         if fit is None:
             blocking.update(n for n, _ in band)
             continue
-        if best is None or fit.distance < best[0] - 1e-12:
+        if best is None or fit.distance < best[0] - ROUNDING_LENGTH:
             best = (fit.distance, theta, fit.point, frame)
         if best[0] == 0.0:
             break  # NEAR itself is legal: nothing can be nearer

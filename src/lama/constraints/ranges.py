@@ -53,7 +53,17 @@ from lama.geometry.parts import resolve
 from lama.geometry.primitives import CurvedSide, Cylinder, Face
 from lama.spatial.boxes import Box, BoxSet, Interval, IntervalSet
 from lama.spatial.world import World
-from lama.tolerances import RELATION_ANGLE_EPS, RELATION_LENGTH_EPS
+from lama.tolerances import (
+    DEGENERATE_EPS,
+    DIRECTION_EPS,
+    DIVISION_FLOOR,
+    INTERVAL_EPS,
+    LENGTH_EPS,
+    RELATION_ANGLE_EPS,
+    RELATION_LENGTH_EPS,
+    ROUNDING_ANGLE,
+    ROUNDING_LENGTH,
+)
 
 TWO_PI = 2.0 * math.pi
 #: Half size (metres) of the box standing for "anywhere" in a free coordinate.
@@ -123,7 +133,7 @@ class PoseRange:
         boxes = [b for b in self.positions.intersection(clip).boxes]
         if not boxes:
             raise LamaModelError(f"the range has no pose within {bound} m of its base")
-        weights = np.array([max(float(np.prod(np.maximum(b.widths, 1e-12))), 1e-300) for b in boxes])
+        weights = np.array([max(float(np.prod(np.maximum(b.widths, INTERVAL_EPS))), DIVISION_FLOOR) for b in boxes])
         b = boxes[rng.choice(len(boxes), p=weights / weights.sum())]
         p = b.lo + rng.random(3) * (b.hi - b.lo)
         if self.free:
@@ -442,7 +452,7 @@ def intersect(a: PoseRange, b: PoseRange) -> PoseRange:
     rb, lb = b.base.rotation, b.local.rotation
     u = la @ lb.T @ np.array([0.0, 0.0, 1.0])
     w = ra.T @ rb @ np.array([0.0, 0.0, 1.0])
-    if abs(u[2] - 1.0) < 1e-9 and abs(w[2] - 1.0) < 1e-9:
+    if abs(u[2] - 1.0) < DIRECTION_EPS and abs(w[2] - 1.0) < DIRECTION_EPS:
         # Parallel free axes: theta = phi + delta for a fixed delta.
         m = ra.T @ rb  # a rotation about z by d1
         d1 = math.atan2(m[1, 0], m[0, 0])
@@ -453,7 +463,7 @@ def intersect(a: PoseRange, b: PoseRange) -> PoseRange:
         if angles.is_empty:
             return _empty(a, text)
         return _positions_and(a, b, angles, text)
-    if abs(u[2] - w[2]) > 1e-9:
+    if abs(u[2] - w[2]) > DIRECTION_EPS:
         return _empty(a, text)
     # One orientation at most: Rz(theta) u = w.
     theta = (math.atan2(w[1], w[0]) - math.atan2(u[1], u[0])) % TWO_PI
@@ -461,7 +471,7 @@ def intersect(a: PoseRange, b: PoseRange) -> PoseRange:
         return _empty(a, text)
     pose = a.pose(np.zeros(3), theta)
     _, phi, tilt = b.parameters(pose)
-    if tilt > 1e-9 or not any(_angle_in(iv, phi, RELATION_ANGLE_EPS) for iv in b.angles):
+    if tilt > DIRECTION_EPS or not any(_angle_in(iv, phi, RELATION_ANGLE_EPS) for iv in b.angles):
         return _empty(a, text)
     single = IntervalSet.of(Interval(theta, theta))
     return _positions_and(a, b, single, text)
@@ -482,7 +492,7 @@ def _spin_and(a: PoseRange, b: PoseRange, text: str) -> PoseRange:
     na = a.base.axis(2)
     nb = b.base.axis(2)
     d = np.cross(na, nb)
-    if np.linalg.norm(d) < 1e-9:
+    if np.linalg.norm(d) < DIRECTION_EPS:
         m = a.base.rotation.T @ b.base.rotation
         delta = math.atan2(m[1, 0], m[0, 0])
         angles = a.angles.intersection(_shift(b.angles, delta)).union(
@@ -498,7 +508,7 @@ def _spin_and(a: PoseRange, b: PoseRange, text: str) -> PoseRange:
         if not any(_angle_in(iv, theta, RELATION_ANGLE_EPS) for iv in a.angles):
             continue
         _, phi, tilt = b.parameters(a.pose(np.zeros(3), theta))
-        if tilt > 1e-9 or not any(_angle_in(iv, phi, RELATION_ANGLE_EPS) for iv in b.angles):
+        if tilt > DIRECTION_EPS or not any(_angle_in(iv, phi, RELATION_ANGLE_EPS) for iv in b.angles):
             continue
         r = _positions_and(a, b, IntervalSet.of(Interval(theta, theta)), text)
         if not r.is_empty:
@@ -522,12 +532,12 @@ def _positions_and(a: PoseRange, b: PoseRange, angles: IntervalSet, text: str) -
     banded = len(ivs) > 1 or ivs[0].width > 0
     if banded:
         pb1, _, _ = b.parameters(a.pose(np.zeros(3), theta + 0.5))
-        if np.linalg.norm(pb1 - pb0) > 1e-9:
+        if np.linalg.norm(pb1 - pb0) > LENGTH_EPS:
             angles = IntervalSet.of(Interval(theta, theta))
     # pb = pb0 + m pa, with m = Rb^T Ra.
     m = b.base.rotation.T @ a.base.rotation
     perm = np.round(m)
-    if np.abs(m - perm).max() < 1e-9:
+    if np.abs(m - perm).max() < DIRECTION_EPS:
         # Axis-aligned bases (perpendicular constraint planes): carry b's boxes exactly.
         boxes = []
         for box in b.positions.boxes:
@@ -550,7 +560,7 @@ def _oblique(a: PoseRange, b: PoseRange, angles: IntervalSet, pb0: np.ndarray, m
     na = np.array([0.0, 0.0, 1.0])
     nb = m[2]
     direction = np.cross(na, nb)
-    if np.linalg.norm(direction) < 1e-12:
+    if np.linalg.norm(direction) < DEGENERATE_EPS:
         return _empty(a, text)
     direction /= np.linalg.norm(direction)
     # A point on both planes: solve [na; nb; direction] x = [za, zb - pb0_z, 0].
@@ -581,7 +591,7 @@ def _pinned_z(positions: BoxSet) -> float | None:
     zs = {(round(b.lo[2], 12), round(b.hi[2], 12)) for b in positions.boxes}
     if len(zs) == 1:
         lo, hi = next(iter(zs))
-        if abs(hi - lo) < 1e-12:
+        if abs(hi - lo) < INTERVAL_EPS:
             return lo
     return None
 
@@ -593,15 +603,15 @@ def _line_range(positions: BoxSet, point: np.ndarray, direction: np.ndarray) -> 
         ok = True
         for k in range(3):
             d = direction[k]
-            if abs(d) < 1e-12:
-                if not (box.lo[k] - 1e-9 <= point[k] <= box.hi[k] + 1e-9):
+            if abs(d) < DEGENERATE_EPS:
+                if not (box.lo[k] - LENGTH_EPS <= point[k] <= box.hi[k] + LENGTH_EPS):
                     ok = False
                     break
                 continue
             t1 = (box.lo[k] - point[k]) / d
             t2 = (box.hi[k] - point[k]) / d
             lo_t, hi_t = max(lo_t, min(t1, t2)), min(hi_t, max(t1, t2))
-        if ok and lo_t <= hi_t + 1e-12:
+        if ok and lo_t <= hi_t + ROUNDING_LENGTH:
             out.append(Interval(lo_t, max(lo_t, hi_t)))
     return IntervalSet.of(*out) if out else IntervalSet()
 
@@ -617,7 +627,7 @@ def _free_and_free(a: PoseRange, b: PoseRange, text: str) -> PoseRange:
     """
     m = a.base.rotation.T @ b.base.rotation
     perm = np.round(m)
-    if np.abs(m - perm).max() > 1e-9:
+    if np.abs(m - perm).max() > DIRECTION_EPS:
         raise LamaModelError(f"{text}: the two position ranges are in oblique frames; combine them on a state")
     offset = (a.base.inverse() @ b.base).translation
     gap = float(np.linalg.norm(a.local.inverse().translation - b.local.inverse().translation))
@@ -641,7 +651,7 @@ def _with_free(fixed: PoseRange, free: PoseRange, text: str) -> PoseRange:
     q0 = (free.base.inverse() @ pose0 @ free.local.inverse()).translation
     m = free.base.rotation.T @ fixed.base.rotation
     perm = np.round(m)
-    if np.abs(m - perm).max() > 1e-9:
+    if np.abs(m - perm).max() > DIRECTION_EPS:
         raise LamaModelError(f"{text}: a position range in a frame oblique to the constraint plane is not supported")
     # q = q0 + m p  =>  p = m^T (q - q0)
     boxes = []
@@ -653,7 +663,7 @@ def _with_free(fixed: PoseRange, free: PoseRange, text: str) -> PoseRange:
     # was evaluated unless the offset is on the axis.
     offset = (pose0 @ fixed.local.inverse()).inverse().apply(pose0.translation)
     angles = fixed.angles
-    if np.linalg.norm(offset[:2]) > 1e-9:
+    if np.linalg.norm(offset[:2]) > LENGTH_EPS:
         angles = IntervalSet.of(Interval(theta, theta))
     return PoseRange(fixed.obj, fixed.base, fixed.local, narrowed, angles, False, fixed.tilt, text)
 
@@ -670,12 +680,12 @@ def _shift(angles: IntervalSet, delta: float) -> IntervalSet:
     out = []
     for iv in angles:
         lo, hi = iv.lo + delta, iv.hi + delta
-        if hi - lo >= TWO_PI - 1e-12:
+        if hi - lo >= TWO_PI - ROUNDING_ANGLE:
             return ALL_ANGLES
         k = math.floor(lo / TWO_PI)
         lo -= k * TWO_PI
         hi -= k * TWO_PI
-        if hi <= TWO_PI + 1e-12:
+        if hi <= TWO_PI + ROUNDING_ANGLE:
             out.append(Interval(lo, min(hi, TWO_PI)))
         else:
             out.append(Interval(lo, TWO_PI))

@@ -15,7 +15,7 @@ from typing import Iterable
 
 import numpy as np
 
-from lama.tolerances import ORTHONORMAL_EPS
+from lama.tolerances import DEGENERATE_EPS, LENGTH_EPS, ORTHONORMAL_EPS, PERPENDICULAR_PICK
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -57,12 +57,12 @@ def rotation_between(a: Iterable[float], b: Iterable[float]) -> np.ndarray:
     axis = np.cross(a, b)
     s = float(np.linalg.norm(axis))
     c = float(np.clip(np.dot(a, b), -1.0, 1.0))
-    if s < 1e-12:
+    if s < DEGENERATE_EPS:
         if c > 0:
             return np.eye(3)
         # Opposite: a half turn about any axis perpendicular to a.
         perp = np.cross(a, [1.0, 0.0, 0.0])
-        if np.linalg.norm(perp) < 1e-6:
+        if np.linalg.norm(perp) < PERPENDICULAR_PICK:
             perp = np.cross(a, [0.0, 1.0, 0.0])
         return rot_axis(perp, math.pi)
     return rot_axis(axis / s, math.atan2(s, c))
@@ -150,7 +150,7 @@ class Frame:
         r = self._r
         cy = math.hypot(r[0, 0], r[1, 0])
         ay = math.atan2(-r[2, 0], cy)  # well conditioned, unlike asin near +-pi/2
-        if cy > 1e-12:
+        if cy > DEGENERATE_EPS:
             ax = math.atan2(r[2, 1], r[2, 2])
             az = math.atan2(r[1, 0], r[0, 0])
         else:  # gimbal lock: put the whole rotation about z into az, ax = 0
@@ -177,7 +177,9 @@ class Frame:
         """Directions (3,) or (n, 3): rotated, not translated."""
         return np.asarray(directions, dtype=float) @ self._r.T
 
-    def is_close(self, other: "Frame", tol: float = 1e-9) -> bool:
+    def is_close(self, other: "Frame", tol: float = LENGTH_EPS) -> bool:
+        """Whether every entry of the rotations and of the translations (metres)
+        differs by at most ``tol``."""
         return bool(
             np.abs(self._r - other._r).max() <= tol and np.abs(self._t - other._t).max() <= tol
         )

@@ -39,7 +39,7 @@ import numpy as np
 from lama.errors import LamaModelError, UnderdeterminedError
 from lama.geometry.frame import Frame, rot_axis, rotation_between
 from lama.geometry.primitives import CurvedSide, Face, Feature
-from lama.tolerances import DIRECTION_EPS, LENGTH_EPS
+from lama.tolerances import CLIP_EDGE_EPS, DEGENERATE_EPS, DIRECTION_EPS, LENGTH_EPS, RELATION_ANGLE_EPS
 
 RELATIONS = ("AGAINST", "ALIGNED", "ALIGNED+", "ALIGNED-", "ALIGNED&CENTERED", "FACING", "FACING+", "FACING-")
 
@@ -150,8 +150,8 @@ def _solve_rotation(equal, perp, axisymmetric: bool) -> tuple[np.ndarray, list[s
     r0 = rotation_between(a0, v0)
     # A second, independent equality fixes the rotation completely.
     for a1, v1, rel1 in equal[1:]:
-        if np.linalg.norm(np.cross(a0, a1)) > 1e-6:
-            if abs(np.dot(a0, a1) - np.dot(v0, v1)) > 1e-6:
+        if np.linalg.norm(np.cross(a0, a1)) > RELATION_ANGLE_EPS:
+            if abs(np.dot(a0, a1) - np.dot(v0, v1)) > RELATION_ANGLE_EPS:
                 raise LamaModelError(
                     f"{rel0.text} and {rel1.text} ask for orientations that no rotation gives"
                 )
@@ -165,8 +165,8 @@ def _solve_rotation(equal, perp, axisymmetric: bool) -> tuple[np.ndarray, list[s
         w_l = r0.T @ w
         b_par = np.dot(b, a0) * a0
         b_perp = b - b_par
-        if np.linalg.norm(b_perp) < 1e-9:
-            if abs(np.dot(b_par, w_l)) > 1e-6:
+        if np.linalg.norm(b_perp) < DIRECTION_EPS:
+            if abs(np.dot(b_par, w_l)) > RELATION_ANGLE_EPS:
                 raise LamaModelError(f"{rel.text} cannot hold together with {rel0.text}")
             continue
         constrained = True
@@ -174,7 +174,7 @@ def _solve_rotation(equal, perp, axisymmetric: bool) -> tuple[np.ndarray, list[s
         B = float(np.dot(np.cross(a0, b), w_l))
         C = float(np.dot(b_par, w_l))
         rho = math.hypot(A, B)
-        if rho < 1e-12 or abs(C) > rho + 1e-9:
+        if rho < DEGENERATE_EPS or abs(C) > rho + DIRECTION_EPS:
             raise LamaModelError(f"{rel.text} cannot hold together with {rel0.text}")
         base = math.atan2(B, A)
         delta = math.acos(max(-1.0, min(1.0, -C / rho)))
@@ -210,10 +210,10 @@ def _triad(a0, a1, v0, v1) -> np.ndarray:
 
 def _check_rotation(rot, equal, perp) -> None:
     for a, v, rel in equal:
-        if np.abs(rot @ a - v).max() > 1e-6:
+        if np.abs(rot @ a - v).max() > RELATION_ANGLE_EPS:
             raise LamaModelError(f"{rel.text} cannot hold together with the other relations")
     for a, w, rel in perp:
-        if abs(np.dot(rot @ a, w)) > 1e-6:
+        if abs(np.dot(rot @ a, w)) > RELATION_ANGLE_EPS:
             raise LamaModelError(f"{rel.text} cannot hold together with the other relations")
 
 
@@ -259,7 +259,7 @@ def _solve_translation(planes) -> tuple[np.ndarray, list[np.ndarray]]:
     n = np.array([p[0] for p in planes])
     d = np.array([p[1] for p in planes])
     u, s, vt = np.linalg.svd(n)
-    rank = int(np.sum(s > 1e-9))
+    rank = int(np.sum(s > DIRECTION_EPS))
     t, *_ = np.linalg.lstsq(n, d, rcond=None)
     residual = np.abs(n @ t - d)
     worst = int(np.argmax(residual))
@@ -273,13 +273,13 @@ def _solve_translation(planes) -> tuple[np.ndarray, list[np.ndarray]]:
 
 
 def _fmt(v) -> str:
-    return "(" + " ".join(f"{x:.4g}" if abs(x) > 1e-12 else "0" for x in v) + ")"
+    return "(" + " ".join(f"{x:.4g}" if abs(x) > DEGENERATE_EPS else "0" for x in v) + ")"
 
 
 def _name_direction(d: np.ndarray, base: str, base_frame: Frame) -> str:
     local = base_frame.rotation.T @ d
     for i, axis in enumerate("xyz"):
-        if abs(abs(local[i]) - 1.0) < 1e-6:
+        if abs(abs(local[i]) - 1.0) < RELATION_ANGLE_EPS:
             return f"translation along {base} {axis}"
     return f"translation along {_fmt(local)} in {base}'s axes"
 
@@ -305,7 +305,7 @@ def _clip_polygon(subject: np.ndarray, clip: np.ndarray) -> np.ndarray:
         edge = b - a
         if len(out) == 0:
             break
-        inside = lambda p: edge[0] * (p[1] - a[1]) - edge[1] * (p[0] - a[0]) >= -1e-15  # noqa: E731
+        inside = lambda p: edge[0] * (p[1] - a[1]) - edge[1] * (p[0] - a[0]) >= -CLIP_EDGE_EPS  # noqa: E731
         new = []
         for k in range(len(out)):
             p, q = out[k], out[(k + 1) % len(out)]

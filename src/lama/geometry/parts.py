@@ -23,6 +23,7 @@ from lama.errors import LamaModelError
 from lama.geometry.convex import ConvexPolyhedron, csg_volume
 from lama.geometry.frame import Frame
 from lama.geometry.primitives import Center, Cylinder, Feature, Primitive
+from lama.tolerances import CLIP_EPS
 
 #: Materials and their densities, kg/m^3 (LANGUAGE.md 3).
 MATERIAL_DENSITY = {"STEEL": 7850.0, "ALUMINIUM": 2700.0, "ALUMINUM": 2700.0, "BRASS": 8500.0, "PLASTIC": 1200.0}
@@ -156,7 +157,7 @@ class Part:
             if len(hosts) != 1:
                 return False
             host_inner = hosts[0][0].polyhedron()
-            if not np.all(host_inner.contains(hole.vertices, tol=1e-12)):
+            if not np.all(host_inner.contains(hole.vertices, tol=CLIP_EPS)):
                 return False
         return True
 

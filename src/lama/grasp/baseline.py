@@ -49,7 +49,7 @@ from lama.grasp.tolerances import AREA_TIE_RATIO, DISTANCE_TIE_STEP, MOUTH_DEPTH
 from lama.spatial.intersection import Solid, distance, intersect
 from lama.spatial.swept import Motion, sweep_all
 from lama.spatial.world import Manipulator, World
-from lama.tolerances import OVERLAP_EPS
+from lama.tolerances import DIVISION_FLOOR, OVERLAP_EPS, ROUNDING_LENGTH
 
 
 @dataclass(frozen=True)
@@ -180,7 +180,7 @@ class HandTester:
             if self.options.reach:
                 lo, hi = self.world.reach_box()
                 o = frame.translation
-                if np.any(o < np.asarray(lo) - 1e-12) or np.any(o > np.asarray(hi) + 1e-12):
+                if np.any(o < np.asarray(lo) - ROUNDING_LENGTH) or np.any(o > np.asarray(hi) + ROUNDING_LENGTH):
                     hits.append((name, "REACH", ""))
             if self.mouths:
                 fingers = Solid.from_polyhedra("FINGERS", [("F", p.transformed(frame)) for p in self.thick])
@@ -195,7 +195,7 @@ def sample_points(gset: GraspSet, spacing: float | None, samples: int | None, rn
     or ``samples`` random ones; and the grid's step per parameter."""
     b = gset.surface.bounds()
     lo, hi = b.lo, b.hi
-    scale = np.maximum(gset.scale(), 1e-300)
+    scale = np.maximum(gset.scale(), DIVISION_FLOOR)
     if samples is not None:
         pts = lo + rng.random((samples * 4, 2)) * (hi - lo)
         pts = pts[gset.surface.contains_points(pts)][:samples]

@@ -59,9 +59,10 @@ from lama.geometry.parts import Part
 from lama.grasp.gsets import GraspKind, GraspSet
 from lama.grasp.operation import GraspSetResult, Operation, OperationGrasps, legal_grasps
 from lama.grasp.prune import GraspOptions, GripError, opening_for
-from lama.grasp.tolerances import AREA_TIE_RATIO, CHOICE_LATTICE, DISTANCE_TIE_STEP, SLIVER_WIDTH
+from lama.grasp.tolerances import AREA_TIE_RATIO, CHOICE_LATTICE, DISTANCE_TIE_STEP, SLIVER_WIDTH, UNIVERSE_MARGIN
 from lama.spatial.boxes import Box, BoxSet, union_all
 from lama.spatial.world import World
+from lama.tolerances import DIVISION_FLOOR
 
 
 class NoLegalGrasp(LamaPlanningError):
@@ -135,7 +136,7 @@ def margins(gset: GraspSet, accuracy: float, grip: GripError = GripError()) -> n
     """The positioning error in each parameter's unit: the manipulator's
     ``accuracy`` plus the grasped part's own uncertainty along the parameter
     (``grip.params``, metres; :func:`lama.grasp.prune.grip_error`)."""
-    return (accuracy + np.asarray(grip.params, dtype=float)) / np.maximum(gset.scale(), 1e-300)
+    return (accuracy + np.asarray(grip.params, dtype=float)) / np.maximum(gset.scale(), DIVISION_FLOOR)
 
 
 def erode(ranges: BoxSet, margin: np.ndarray, angle_axis: int | None = None, wrap: float | None = None) -> BoxSet:
@@ -151,7 +152,7 @@ def erode(ranges: BoxSet, margin: np.ndarray, angle_axis: int | None = None, wra
         shift = np.zeros(2)
         shift[angle_axis] = wrap
         ext = union_all([ranges, BoxSet(2, ranges.lo - shift, ranges.hi - shift), BoxSet(2, ranges.lo + shift, ranges.hi + shift)])
-    universe = ext.bounds().expand(2.0 * margin + 1e-9)
+    universe = ext.bounds().expand(2.0 * margin + UNIVERSE_MARGIN)
     holes = ext.complement(universe)
     grown = [b.expand(margin) for b in holes.boxes]
     return ranges.difference(BoxSet.of(grown, dim=2)) if grown else ranges

@@ -131,7 +131,7 @@ from lama.geometry.frame import Frame
 from lama.grasp.gsets import GraspKind, GraspSet, rotates_about_z_only
 from lama.geometry.decompose import decompose
 from lama.geometry.primitives import Cylinder
-from lama.grasp.tolerances import DISC_STRIPS, MOUTH_DEPTH, MOUTH_SECTORS, OWN_CYLINDER_SIDES, PGSET2_RUN_CELLS, POLAR_CELLS, REACH_ANGLE_CELLS
+from lama.grasp.tolerances import DISC_STRIPS, MOUTH_DEPTH, MOUTH_SECTORS, OWN_CYLINDER_SIDES, PGSET2_RUN_CELLS, POLAR_CELLS, REACH_ANGLE_CELLS, RECTANGLE_AREA_REL_EPS
 from lama.spatial.boxes import Box, BoxSet, Interval
 from lama.spatial.intersection import AlignedBox, IntersectionIndex, Solid, intersect
 from lama.spatial.swept import Motion, hull_polyhedron, rotation_cover, sweep_all, translation_hull, translation_hull_all
@@ -779,7 +779,7 @@ def _polygon_boxes(poly: np.ndarray, strips: int = DISC_STRIPS) -> BoxSet:
     box_area = float(np.prod(hi - lo))
     if box_area <= 0.0:
         return BoxSet.empty(2)
-    if abs(box_area - area) <= 1e-9 * box_area:
+    if abs(box_area - area) <= RECTANGLE_AREA_REL_EPS * box_area:
         return BoxSet.from_box(Box.from_bounds(lo, hi))
     out = []
     edges = np.linspace(lo[1], hi[1], strips + 1)

@@ -69,6 +69,17 @@ DISTANCE_TIE_STEP = 0.1 * INCH
 
 SLIVER_WIDTH = _tolerances.SLIVER_WIDTH  # see lama.tolerances
 
+#: How far (in the grasp set's parameters: metres, or radians) the universe in
+#: which a legal range's holes are found reaches beyond the range's bounds and
+#: twice the margin: the complement then holds the range's whole outside, so
+#: growing the holes by the margin shrinks the range at its outer edges too.
+UNIVERSE_MARGIN = 1e-9
+
+#: A convex polygon (a tilted reach polygon in a grasp set's parameters) whose
+#: area is within this fraction of its aligned bounding box's is that box: an
+#: aligned rectangle, kept exactly instead of as a stair-step.
+RECTANGLE_AREA_REL_EPS = 1e-9
+
 __all__ = [
     "ALIGN_ANGLE_EPS",
     "AREA_TIE_RATIO",
@@ -82,5 +93,7 @@ __all__ = [
     "PGSET3_TIP_DEPTH_FRACTION",
     "POLAR_CELLS",
     "REACH_ANGLE_CELLS",
+    "RECTANGLE_AREA_REL_EPS",
     "SLIVER_WIDTH",
+    "UNIVERSE_MARGIN",
 ]

@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 
 from lama.spatial.boxes import Box
-from lama.tolerances import OVERLAP_EPS
+from lama.tolerances import DIVISION_FLOOR, OVERLAP_EPS, REGION_EDGE_EPS, ROUNDING_AREA
 
 
 def convex_hull_2d(points: np.ndarray) -> np.ndarray:
@@ -47,12 +47,12 @@ def convex_hull_2d(points: np.ndarray) -> np.ndarray:
 
     lower: list[np.ndarray] = []
     for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 1e-18:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= ROUNDING_AREA:
             lower.pop()
         lower.append(p)
     upper: list[np.ndarray] = []
     for p in pts[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 1e-18:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= ROUNDING_AREA:
             upper.pop()
         upper.append(p)
     return np.array(lower[:-1] + upper[:-1])
@@ -132,7 +132,7 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
              limit: float) -> RotatedFit | None:
     """The nearest legal candidate among ``grown`` obstacles (see the module docstring)."""
     def legal(pts: np.ndarray) -> np.ndarray:
-        ok = np.all((pts >= rlo - 1e-15) & (pts <= rhi + 1e-15), axis=1)
+        ok = np.all((pts >= rlo - REGION_EDGE_EPS) & (pts <= rhi + REGION_EDGE_EPS), axis=1)
         for g in grown:
             ok &= _inside_depth(g, pts) <= OVERLAP_EPS
         return ok
@@ -154,7 +154,7 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
     starts = np.vstack(segments)
     ends = np.vstack([np.roll(s, -1, axis=0) for s in segments])
     d = ends - starts
-    length2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    length2 = np.maximum(np.einsum("ij,ij->i", d, d), DIVISION_FLOOR)
     t = np.clip(np.einsum("ij,ij->i", p - starts, d) / length2, 0.0, 1.0)
     feet = starts + t[:, None] * d
     first = np.vstack([feet, starts, np.clip(p, rlo, rhi)[None, :]])
@@ -171,7 +171,7 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
         with np.errstate(divide="ignore", invalid="ignore"):
             u = (diff[..., 0] * d1[..., 1] - diff[..., 1] * d1[..., 0]) / denom
             v = (diff[..., 0] * d0[..., 1] - diff[..., 1] * d0[..., 0]) / denom
-        ok = (np.abs(denom) > 1e-18) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)
+        ok = (np.abs(denom) > ROUNDING_AREA) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)
         i, j = np.nonzero(np.triu(ok, 1))
         if len(i):
             crossings = starts[idx][i] + u[i, j][:, None] * d[idx][i]

@@ -27,6 +27,7 @@ from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.geometry.parts import Part, PartObject, Resolved, resolve
 from lama.geometry.primitives import Cuboid, Feature, Primitive
+from lama.tolerances import ROUNDING_LENGTH
 from lama.units import INCH
 
 #: The Little Robot's axes (thesis appendix 1): hand X Y Z, rotation R about z,
@@ -69,7 +70,7 @@ class Manipulator:
         """The hand as a part: WRIST and FINGER-1 (-x), FINGER-2 (+x), open by
         ``opening`` between the fingers' inner faces (default: fully open)."""
         g = self.max_opening if opening is None else opening
-        if not (0.0 <= g <= self.max_opening + 1e-12):
+        if not (0.0 <= g <= self.max_opening + ROUNDING_LENGTH):
             raise LamaModelError(f"expected an opening between 0 and {self.max_opening} m, found {g}")
         fx, fy, fz = self.finger
         wx, wy, wz = self.wrist
