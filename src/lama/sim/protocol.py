@@ -411,15 +411,11 @@ ROTATION_AXES = ("RX", "RY", "R", "VRX", "VRY", "VRZ")
 
 
 def axis_limits(world: World) -> dict[str, tuple[float, float]]:
-    """Each axis's range (the same for every backend: the REACH box, else the table and
-    :data:`DEFAULT_REACH_Z`; R a full turn; G and VG from closed to fully open)."""
+    """Each axis's range (the same for every backend: X Y Z the hand's one reach,
+    :meth:`lama.spatial.world.World.reach_box`; R a full turn; G and VG from
+    closed to fully open)."""
     m = world.manipulator
-    if m.reach is not None:
-        (x0, y0, z0), (x1, y1, z1) = m.reach
-    else:
-        x0, x1 = -world.table.x / 2.0, world.table.x / 2.0
-        y0, y1 = -world.table.y / 2.0, world.table.y / 2.0
-        z0, z1 = 0.0, DEFAULT_REACH_Z
+    (x0, y0, z0), (x1, y1, z1) = world.reach_box()
     vise_max = world.vise.max_opening if world.vise is not None else 0.0
     return {"X": (x0, x1), "Y": (y0, y1), "Z": (z0, z1), "R": (-math.pi, math.pi), "G": (0.0, m.max_opening),
             "VRY": (-math.pi / 2.0, math.pi / 2.0), "VG": (0.0, vise_max)}

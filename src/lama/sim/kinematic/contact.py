@@ -2,7 +2,8 @@
 first contact (time of impact), and the contacts touching at a state.
 
 A motion's :class:`Scene` holds every convex piece of the cell and the hand
-(:class:`Item`, coal shapes of :class:`lama.spatial.intersection.Solid`),
+(:class:`Item`, coal shapes of :class:`lama.spatial.intersection.Solid`,
+their signed distances through :mod:`lama.spatial.coal_adapter`),
 each in a group that moves rigidly (:class:`GroupMotion`, per unit of the
 motion's progress) or stays still (:data:`FIXED`).  :func:`first_contact` is
 the least progress at which a moving piece touches something it moves toward:
@@ -17,11 +18,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import coal
 import numpy as np
 
 from lama.geometry.frame import rot_axis
-from lama.tolerances import LENGTH_EPS, NORMAL_SNAP, OVERLAP_EPS, SLOPE_EPS
+from lama.spatial import coal_adapter
+from lama.tolerances import NORMAL_SNAP, OVERLAP_EPS, SLOPE_EPS
 
 #: Two solids at most this far apart (metres) touch: a motion toward the other
 #: stops, a motion along it slides.  Equal to the spatial model's touching band.
@@ -34,15 +35,6 @@ MAX_NEWTON = 64
 MECHANISMS = frozenset(("HAND", "VISE"))
 #: The group of the pieces that do not move.
 FIXED = -1
-
-
-def _request():
-    req = coal.DistanceRequest()
-    req.enable_signed_distance = True
-    req.gjk_tolerance = LENGTH_EPS
-    req.epa_tolerance = LENGTH_EPS
-    return req
-
 
 
 class Item:
@@ -123,8 +115,7 @@ class Scene:
         #: The gap within which a pair touches: CONTACT_GAP for translations, the
         #: probe length when something rotates (contacts are located to it).
         self.touch = max(probe, CONTACT_GAP) if rotating else CONTACT_GAP
-        self.req = _request()
-        self.res = coal.DistanceResult()
+        self._signed = coal_adapter.SignedDistance()
 
     def motion(self, group: int) -> GroupMotion:
         return self.motions.get(group, STILL)
@@ -147,11 +138,8 @@ class Scene:
         """(signed distance, normal from other to mover, point on mover) at progress ``s``."""
         Rm, tm = self._pose(mover, s)
         Ro, to = self._pose(other, s)
-        self.res.clear()
-        d = coal.distance(
-            other.geometry, coal.Transform3s(Ro, to), mover.geometry, coal.Transform3s(Rm, tm), self.req, self.res
-        )
-        return float(d), np.array(self.res.normal, dtype=float), np.array(self.res.getNearestPoint2(), dtype=float)
+        d = self._signed(other.geometry, coal_adapter.placement(Ro, to), mover.geometry, coal_adapter.placement(Rm, tm))
+        return d, self._signed.normal(), self._signed.nearest_points()[1]
 
     def pairs(self, s_max: float) -> list[tuple[Item, Item]]:
         """Pairs (mover, other) whose bounds swept over [0, s_max] come within CONTACT_GAP."""

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import coal
 import mujoco
 import numpy as np
 
@@ -28,12 +27,10 @@ from lama.geometry.frame import Frame, rotation_between
 from lama.geometry.primitives import Cuboid
 from lama.sim import mjcf
 from lama.sim.protocol import PenetrationReport
+from lama.spatial import coal_adapter
 from lama.spatial.intersection import Solid
 from lama.spatial.world import World
-from lama.tolerances import DIRECTION_EPS, LENGTH_EPS
-
-#: coal's GJK and EPA run to this (metres), as in lama.spatial.intersection.
-DEPTH_TOLERANCE = LENGTH_EPS
+from lama.tolerances import DIRECTION_EPS
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -60,15 +57,10 @@ def _cylinder_overlap(U: np.ndarray, V: np.ndarray, c: np.ndarray, a: np.ndarray
     return hp - (U @ c - h * np.abs(au) - r * perp)
 
 
-def _request() -> coal.DistanceRequest:
-    req = coal.DistanceRequest()
-    req.enable_signed_distance = True
-    req.gjk_tolerance = DEPTH_TOLERANCE
-    req.epa_tolerance = DEPTH_TOLERANCE
-    return req
-
-
-_REQUEST = _request()
+#: coal's signed distance of two placed shapes (GJK and EPA to
+#: lama.tolerances.LENGTH_EPS, as everywhere in LAMA); one request and result,
+#: reused.
+_SIGNED = coal_adapter.SignedDistance()
 
 
 def _axis_rotation(a: np.ndarray) -> np.ndarray:
@@ -76,19 +68,12 @@ def _axis_rotation(a: np.ndarray) -> np.ndarray:
     return rotation_between((0.0, 0.0, 1.0), a)
 
 
-def _coal_convex(vertices: np.ndarray):
-    points = coal.StdVec_Vec3s()
-    points.extend(list(np.ascontiguousarray(vertices, dtype=float)))
-    return coal.Convex.convexHull(points, True, "Qt")
-
-
 def _coal_depth(ga, Ra, ta, gb, Rb, tb) -> tuple[float, np.ndarray]:
     """coal's penetration depth of two shapes at (R, t) (0 if apart) and the
     direction it found (which, in shallow contacts, is sometimes not the one of
     least overlap although the depth is right)."""
-    res = coal.DistanceResult()
-    d = coal.distance(ga, coal.Transform3s(Ra, ta), gb, coal.Transform3s(Rb, tb), _REQUEST, res)
-    n = np.array(res.normal, dtype=float)
+    d = _SIGNED(ga, coal_adapter.placement(Ra, ta), gb, coal_adapter.placement(Rb, tb))
+    n = _SIGNED.normal()
     norm = float(np.linalg.norm(n))
     return max(-float(d), 0.0), (n / norm if norm > 0 else np.array([1.0, 0.0, 0.0]))
 
@@ -118,7 +103,7 @@ def cylinder_depth(c, a, r: float, h: float, vertices: np.ndarray, normals: np.n
     depth from above (exact for a face contact: a pin against a bore's flat), and
     one that is not positive separates them.  When the planes leave room for more,
     the depth is coal's signed distance of the true cylinder and the polytope
-    (GJK and EPA to :data:`DEPTH_TOLERANCE`, the project's collision model: the
+    (:mod:`lama.spatial.coal_adapter`, the project's collision model: the
     least translation that separates them, which a rim against an edge needs; a
     search over directions gets stuck on the ridges of the polytope's support
     function), capped by the overlaps, computed exactly from both solids' support
@@ -132,9 +117,9 @@ def cylinder_depth(c, a, r: float, h: float, vertices: np.ndarray, normals: np.n
     """
     c = np.asarray(c, dtype=float)
     a = np.asarray(a, dtype=float)
-    shape = polytope if polytope is not None else _coal_convex(vertices)
-    return _cylinder_pair(c, a, r, h, vertices, normals, edges, floor, coal.Cylinder(r, 2.0 * h), _axis_rotation(a),
-                          shape)
+    shape = polytope if polytope is not None else coal_adapter.convex_hull(vertices)
+    return _cylinder_pair(c, a, r, h, vertices, normals, edges, floor, coal_adapter.cylinder(r, 2.0 * h),
+                          _axis_rotation(a), shape)
 
 
 def _sat(axes: np.ndarray, va: np.ndarray, vb: np.ndarray) -> float:
@@ -186,7 +171,7 @@ def _poly_shape(poly, frame: Frame | None = None) -> _Shape:
     for e in E:
         s = e if (e[np.argmax(np.abs(e))] > 0) else -e
         keyed[tuple(np.round(s, 9))] = s
-    return _Shape(V, N, np.array(list(keyed.values())), _coal_convex(V))
+    return _Shape(V, N, np.array(list(keyed.values())), coal_adapter.convex(V, poly.faces))
 
 
 def _box_shape(size) -> _Shape:
@@ -232,7 +217,7 @@ class PenetrationMeter:
                     cf = piece.cylinder.frame
                     sh = _Shape(sh.vertices, sh.normals, sh.edges, sh.coal_shape,
                                 (np.array(cf.translation), np.array(cf.axis(2)), piece.cylinder.radius, piece.cylinder.length / 2),
-                                coal.Cylinder(piece.cylinder.radius, piece.cylinder.length), np.array(cf.rotation))
+                                coal_adapter.cylinder(piece.cylinder.radius, piece.cylinder.length), np.array(cf.rotation))
                 shapes[gid] = sh
         for i in range(md.ngeom):
             if shapes[i] is None and md.geom_type[i] == mujoco.mjtGeom.mjGEOM_BOX:
