@@ -36,6 +36,10 @@ The forms (LANGUAGE.md 8):
 - Atoms: numbers; ``PI``, ``-PI``, ``PI/k``, ``-PI/k`` (read as numbers);
   strings; ``T``; ``NIL`` and ``()``; any other symbol is a variable.
 
+Brackets nest at most :data:`lama.read.limits.MAX_NESTING` deep (the shared
+S-expression reader refuses a deeper one at its bracket), so expanding,
+printing and checking never meet Python's stack limit.
+
 Whether called functions and read variables exist, and whether the manipulator
 has the axes the program moves, is decided by
 :func:`lama.llama.check.check_program`, not here.
@@ -53,6 +57,7 @@ from lama.llama import names as N
 from lama.llama import tree as T
 from lama.llama.errors import LlamaSyntaxError
 from lama.read.sexpr import FeaturePath, Keyword, Node, Number, Separator, SList, String, Symbol, parse, to_text
+from lama.read.source import read_source
 
 _PI = re.compile(r"([+-]?)PI(?:/(\d+(?:\.\d+)?))?\Z")
 
@@ -98,9 +103,11 @@ def read_program(text: str, file: str = "<string>") -> T.Program:
 
 
 def read_file(path) -> T.Program:
-    """The program in the file at ``path``."""
+    """The program in the file at ``path``; a file that cannot be read (missing,
+    a directory, not permitted, not UTF-8) is a :class:`LlamaSyntaxError`
+    naming the path (:func:`lama.read.source.read_source`)."""
     p = Path(path)
-    return read_program(p.read_text(), str(p))
+    return read_program(read_source(p, LlamaSyntaxError), str(p))
 
 
 def read_expression(text: str, file: str = "<string>") -> T.Expr:

@@ -12,11 +12,10 @@ from lama.read.sexpr import (
     parse,
     to_text,
 )
-
-from lama.read import cell as _cell  # noqa: E402,F401  (registers the cell's forms)
-from lama.read.model import Model, load, loads  # noqa: E402
+from lama.read.model import FORMS, Model, load, loads
 
 __all__ = [
+    "FORMS",
     "Model",
     "load",
     "loads",

@@ -1,24 +1,25 @@
 """Reading the work cell (LANGUAGE.md 4): MANIPULATOR, TABLE, VISE, OBSTACLE, PLACE.
 
-Registers its forms with :data:`lama.read.model.FORMS`; the builder collects
-them and :meth:`_Builder.finish` makes the :class:`~lama.constraints.cellspec.CellSpec`.
-Every number has a documented default (:mod:`lama.spatial.world`).
+One ``read_*`` function a form, listed in :data:`lama.read.model.FORMS`; the
+builder collects what they read and :meth:`_Builder.finish` makes the
+:class:`~lama.constraints.cellspec.CellSpec`.  Every number has a documented
+default (:mod:`lama.spatial.world`) and a legal range (:mod:`lama.read.limits`),
+checked here at the number.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
 
-from lama.errors import LamaModelError
 from lama.geometry.frame import Frame
 from lama.geometry.primitives import Cuboid, Cylinder
 from lama.constraints.cellspec import ObstacleSpec, PlaceSpec
-from lama.read.model import _Builder, _err, _symbol, form
+from lama.read.builder import _Builder, _err, _symbol
+from lama.read.limits import ANGLE, ANGLE_TOLERANCE, COORDINATE, LENGTH_TOLERANCE, OPENING, SIZE, Range
 from lama.read.relations import read_relation
-from lama.read.sexpr import Keyword, Number, Separator, SList, Symbol, to_text
-from lama.read.values import positive_scalar, scalar, vector
+from lama.read.sexpr import Keyword, Separator, SList, Symbol, to_text
+from lama.read.values import checked, checked_vector, read_sides
 from lama.spatial.world import Manipulator, Table, Uncertainty, Vise, obstacle_part
-from lama.units import Dimension
 
 
 def _props(node: SList, start: int, allowed: tuple[str, ...], what: str) -> dict[str, SList]:
@@ -30,6 +31,8 @@ def _props(node: SList, start: int, allowed: tuple[str, ...], what: str) -> dict
             raise _err(f"expected a property of {what} ({', '.join(allowed)}), found {item.head}", item.items[0])
         if item.head in props:
             raise _err(f"expected one ({item.head} ...), found a second", item)
+        if len(item.items) < 2:
+            raise _err(f"expected ({item.head} value ...), found ({item.head}) with nothing in it", item)
         props[item.head] = item
     return props
 
@@ -41,18 +44,29 @@ def _once(b: _Builder, key: str, node: SList) -> None:
     b.cell_seen[key] = node.span
 
 
-def _length(b: _Builder, p: SList) -> float:
+def _length(b: _Builder, p: SList, rng: Range = SIZE) -> float:
     if len(p.items) != 2:
         raise _err(f"expected ({p.head} length)", p)
-    return positive_scalar(p.items[1], Dimension.LENGTH, b.unit, p.head)
+    return checked(p.items[1], rng, b.unit, p.head)
 
 
-def _vec(b: _Builder, p: SList, dim: Dimension = Dimension.LENGTH, n: int = 3) -> tuple[float, ...]:
-    return vector(p.items[1:], dim, b.unit, p, n)
+def _vec(b: _Builder, p: SList, rng: Range = COORDINATE, n: int = 3) -> tuple[float, ...]:
+    return checked_vector(p.items[1:], rng, b.unit, p, n, what=p.head)
 
 
-@form("MANIPULATOR")
-def _manipulator(b: _Builder, node: SList) -> None:
+def _scalar(b: _Builder, p: SList, rng: Range) -> float:
+    """The one number of the property ``(NAME value)``, within ``rng``."""
+    if len(p.items) != 2:
+        raise _err(f"expected ({p.head} value), found {to_text(p)}", p)
+    return checked(p.items[1], rng, b.unit, p.head)
+
+
+#: START's axes and the range of each (SI); RZ is R.
+_START_RANGES = {"X": COORDINATE, "Y": COORDINATE, "Z": COORDINATE, "R": ANGLE, "RZ": ANGLE, "VRY": ANGLE,
+                 "G": OPENING, "VG": OPENING}
+
+
+def read_manipulator(b: _Builder, node: SList) -> None:
     _once(b, "MANIPULATOR", node)
     name = _symbol(node.items[1] if len(node.items) > 1 else None, "the manipulator's name", node)
     props = _props(node, 2, ("WRIST", "FINGER", "MAX-OPENING", "ACCURACY", "RESOLUTION", "REACH", "AXES", "START"), "MANIPULATOR")
@@ -71,19 +85,24 @@ def _manipulator(b: _Builder, node: SList) -> None:
         p = props["REACH"]
         if len(p.items) != 3:
             raise _err("expected (REACH (xmin ymin zmin) (xmax ymax zmax))", p)
-        lo = vector(p.items[1:2], Dimension.LENGTH, b.unit, p)
-        hi = vector(p.items[2:3], Dimension.LENGTH, b.unit, p)
+        lo = checked_vector(p.items[1:2], COORDINATE, b.unit, p, what="REACH")
+        hi = checked_vector(p.items[2:3], COORDINATE, b.unit, p, what="REACH")
         if any(l >= h for l, h in zip(lo, hi)):
             raise _err("expected each REACH minimum below its maximum", p)
         m = replace(m, reach=(lo, hi))
     if "START" in props:
         start = []
+        spans = {}  # axis -> where its start is written
         for item in props["START"].items[1:]:
-            if not isinstance(item, SList) or item.head not in ("X", "Y", "Z", "R", "RZ", "G", "VRY", "VG") or len(item.items) != 2:
+            if not isinstance(item, SList) or item.head not in _START_RANGES or len(item.items) != 2:
                 raise _err(f"expected (START (X x) (Y y) (Z z) (R angle) (G opening) ...), found {to_text(item)}", item)
-            dim = Dimension.ANGLE if item.head in ("R", "RZ", "VRY") else Dimension.LENGTH
-            start.append(("R" if item.head == "RZ" else item.head, scalar(item.items[1], dim, b.unit)))
+            axis = "R" if item.head == "RZ" else item.head
+            if axis in spans:
+                raise _err(f"expected one ({item.head} ...) in START, found a second", item)
+            spans[axis] = item.items[1].span
+            start.append((axis, checked(item.items[1], _START_RANGES[item.head], b.unit, f"START {item.head}")))
         m = replace(m, start=tuple(start))
+        b.cell["start_spans"] = spans
     if "AXES" in props:
         axes = tuple(_symbol(a, "an axis name", props["AXES"]) for a in props["AXES"].items[1:])
         m = replace(m, axes=axes)
@@ -91,14 +110,10 @@ def _manipulator(b: _Builder, node: SList) -> None:
 
 
 def _positive_vec(b: _Builder, p: SList) -> tuple[float, float, float]:
-    v = _vec(b, p)
-    if any(x <= 0 for x in v):
-        raise _err(f"expected three positive sizes in ({p.head} ...)", p)
-    return v  # type: ignore[return-value]
+    return _vec(b, p, SIZE)  # type: ignore[return-value]
 
 
-@form("TABLE")
-def _table(b: _Builder, node: SList) -> None:
+def read_table(b: _Builder, node: SList) -> None:
     _once(b, "TABLE", node)
     props = _props(node, 1, ("X", "Y", "THICKNESS"), "TABLE")
     t = Table()
@@ -111,13 +126,12 @@ def _table(b: _Builder, node: SList) -> None:
     b.cell["table"] = t
 
 
-@form("VISE")
-def _vise(b: _Builder, node: SList) -> None:
+def read_vise(b: _Builder, node: SList) -> None:
     _once(b, "VISE", node)
     props = _props(node, 1, ("AT", "JAW-LENGTH", "MAX-OPENING", "OPENING", "JAW-HEIGHT", "JAW-THICKNESS", "BASE-HEIGHT"), "VISE")
     v = Vise()
     if "AT" in props:
-        v = replace(v, at=_vec(b, props["AT"], n=2))
+        v = replace(v, at=_vec(b, props["AT"], COORDINATE, n=2))
     for key, attr in (("JAW-LENGTH", "jaw_length"), ("MAX-OPENING", "max_opening"), ("OPENING", "opening"),
                       ("JAW-HEIGHT", "jaw_height"), ("JAW-THICKNESS", "jaw_thickness"), ("BASE-HEIGHT", "base_height")):
         if key in props:
@@ -134,12 +148,11 @@ def _pose(b: _Builder, props: dict[str, SList], node: SList) -> Frame:
     if len(at.items) == 3:  # (AT x y): on the table, z from the part's own bounds later
         raise _err("expected (AT x y z) with a height", at)
     offset = _vec(b, at)
-    angles = _vec(b, props["ANGLES"], Dimension.ANGLE) if "ANGLES" in props else (0.0, 0.0, 0.0)
+    angles = _vec(b, props["ANGLES"], ANGLE) if "ANGLES" in props else (0.0, 0.0, 0.0)
     return Frame.from_offset_angles(offset, angles)
 
 
-@form("OBSTACLE")
-def _obstacle(b: _Builder, node: SList) -> None:
+def read_obstacle(b: _Builder, node: SList) -> None:
     name = _symbol(node.items[1] if len(node.items) > 1 else None, "the obstacle's name", node)
     b.check_new_name(name, node.items[1])
     props = _props(node, 2, ("TYPE", "X", "Y", "Z", "RADIUS", "LENGTH", "SIDES", "AT", "ANGLES"), "OBSTACLE")
@@ -155,15 +168,14 @@ def _obstacle(b: _Builder, node: SList) -> None:
         for k in ("RADIUS", "LENGTH"):
             if k not in props:
                 raise _err(f"expected ({k} ...) in the CYL OBSTACLE {name}", node)
-        sides = props["SIDES"].items[1].value if "SIDES" in props and isinstance(props["SIDES"].items[1], Number) else 8
-        prim = Cylinder(_length(b, props["RADIUS"]), _length(b, props["LENGTH"]), int(sides))
+        sides = read_sides(props["SIDES"].items[1]) if "SIDES" in props else 8
+        prim = Cylinder(_length(b, props["RADIUS"]), _length(b, props["LENGTH"]), sides)
     else:
         raise _err(f"expected an OBSTACLE TYPE of RECT or CYL, found {tname}", props["TYPE"].items[1])
     b.cell.setdefault("obstacles", []).append(ObstacleSpec(name, obstacle_part(name, prim), _pose(b, props, node), node.span))
 
 
-@form("PLACE")
-def _place(b: _Builder, node: SList) -> None:
+def read_place(b: _Builder, node: SList) -> None:
     items = node.items
     name = _symbol(items[1] if len(items) > 1 else None, "the name of a part to place", node)
     if name not in b.parts:
@@ -208,11 +220,9 @@ def _place(b: _Builder, node: SList) -> None:
     unc = Uncertainty()
     if "UNCERTAINTY" in props:
         up = _props(props["UNCERTAINTY"], 1, ("POSITION", "ANGLE", "TILT"), "UNCERTAINTY")
-        pos = scalar(up["POSITION"].items[1], Dimension.LENGTH, b.unit) if "POSITION" in up else 0.0
-        ang = scalar(up["ANGLE"].items[1], Dimension.ANGLE, b.unit) if "ANGLE" in up else 0.0
-        tilt = scalar(up["TILT"].items[1], Dimension.ANGLE, b.unit) if "TILT" in up else 0.0
-        if pos < 0 or ang < 0 or tilt < 0:
-            raise _err("expected uncertainties of at least 0", props["UNCERTAINTY"])
+        pos = _scalar(b, up["POSITION"], LENGTH_TOLERANCE) if "POSITION" in up else 0.0
+        ang = _scalar(b, up["ANGLE"], ANGLE_TOLERANCE) if "ANGLE" in up else 0.0
+        tilt = _scalar(b, up["TILT"], ANGLE_TOLERANCE) if "TILT" in up else 0.0
         unc = Uncertainty(pos, ang, tilt)
     if such_that:
         if "AT" in props:
@@ -231,5 +241,3 @@ def _place(b: _Builder, node: SList) -> None:
             raise _err("expected a held or clamped part to be placed by (AT ...), found SUCH-THAT", props["HOLDER"])
     b.cell.setdefault("places", []).append(PlaceSpec(name, pose, tuple(such_that), near, unc, node.span, holder))
 
-
-_unused = LamaModelError

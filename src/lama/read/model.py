@@ -9,28 +9,30 @@ Forms are read in order; a name must be defined before it is used (an OBJECT
 before the LINK that names it, a PART before the PART or ALIAS that names it),
 as in the thesis's own listings.  Every OBJECT must end up in a PART.
 
-The forms of later layers (the work cell, the assembly, strategies) are added to
-:data:`FORMS` by those layers' readers.
+:data:`FORMS` is the table of every form a file may hold and the function that
+reads it: this module's part forms (OBJECT, LINK, the symbolic links, PART,
+ALIAS) and the cell's (:mod:`lama.read.cell`).  A form not in it is an error.
+Every number is checked against its legal range (:mod:`lama.read.limits`).
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Callable, Mapping
+from typing import Mapping
 
-from lama.errors import LamaModelError, LamaUserError, SourceSpan
+from lama.errors import LamaUserError
 from lama.geometry.frame import Frame
-from lama.geometry.links import LinkRelation, solve_link
-from lama.geometry.parts import MATERIAL_DENSITY, DEFAULT_DENSITY, Part, PartObject, Resolved, resolve
+from lama.geometry.parts import MATERIAL_DENSITY, DEFAULT_DENSITY, Part, PartObject, resolve
 from lama.geometry.primitives import Cuboid, Cylinder, Primitive
-from lama.constraints.cellspec import CellSpec
-from lama.spatial.world import Manipulator, Table
-from lama.read.sexpr import FeaturePath, Node, Number, SList, String, Symbol, parse, to_text
-from lama.read.values import positive_scalar, vector
-from lama.units import FILE_UNITS, Dimension
+from lama.read import cell
+from lama.read.builder import FormHandler, LinkDef, Model, ObjectDef, _Builder, _err, _symbol
+from lama.read.limits import ANGLE, COORDINATE, DENSITY, SIZE
+from lama.read.sexpr import FeaturePath, Node, SList, parse, to_text
+from lama.read.values import checked, checked_vector, read_sides
+
+__all__ = ["FORMS", "LinkDef", "Model", "ObjectDef", "load", "loads"]
 
 PRIMITIVE_TYPES = ("RECT", "CYL", "RECT-HOLE", "CYL-HOLE")
 _TYPE_PROPERTIES = {
@@ -40,306 +42,6 @@ _TYPE_PROPERTIES = {
     "CYL-HOLE": ({"RADIUS", "LENGTH"}, {"SIDES"}),
 }
 SYMBOLIC_LINKS = ("AGAINST", "ALIGNED", "ALIGNED+", "ALIGNED-", "ALIGNED&CENTERED", "FACING", "FACING+", "FACING-")
-
-
-@dataclass(frozen=True)
-class ObjectDef:
-    """A primitive object as defined by an OBJECT form."""
-
-    name: str
-    primitive: Primitive
-    span: SourceSpan | None
-
-
-@dataclass(frozen=True)
-class LinkDef:
-    """``child``'s frame in ``parent``'s frame, from a LINK or solved symbolic links."""
-
-    child: str
-    parent: str
-    frame: Frame
-    span: SourceSpan | None
-    symbolic: bool = False
-
-
-@dataclass(frozen=True)
-class Model:
-    """Everything read from a ``.lama`` file and its includes.
-
-    ``parts`` holds every part by name, nested ones included; ``top_parts`` the
-    names of the parts that are members of no other part, in definition order.
-    ``unit`` is the main file's length unit, in which reports are printed.
-    """
-
-    parts: Mapping[str, Part]
-    top_parts: tuple[str, ...]
-    objects: Mapping[str, ObjectDef]
-    links: Mapping[str, LinkDef]
-    unit: str
-    files: tuple[str, ...]
-    part_spans: Mapping[str, SourceSpan | None] = field(default_factory=dict)
-    cell: CellSpec | None = None
-
-    def part(self, name: str) -> Part:
-        try:
-            return self.parts[name.upper()]
-        except KeyError:
-            raise LamaModelError(
-                f"expected the name of a part, found {name}; parts: {', '.join(self.parts) or 'none'}"
-            ) from None
-
-    def resolve(self, path: FeaturePath | tuple[str, ...] | str) -> Resolved:
-        """What a feature path names; errors list the names available."""
-        span = path.span if isinstance(path, FeaturePath) else None
-        if isinstance(path, FeaturePath):
-            names = path.names
-        elif isinstance(path, str):
-            nodes = parse(path, "<path>")
-            if len(nodes) != 1 or not isinstance(nodes[0], FeaturePath):
-                raise LamaModelError(f"expected a feature path [PART MEMBER FEATURE], found {path}")
-            names = nodes[0].names
-        else:
-            names = tuple(n.upper() for n in path)
-        if names[0] not in self.parts:
-            raise LamaModelError(
-                f"expected a part at the start of the feature path, found {names[0]}; "
-                f"parts: {', '.join(self.parts) or 'none'}",
-                span,
-            )
-        try:
-            return resolve(self.parts[names[0]], tuple(names[1:]))
-        except LamaUserError as e:
-            raise e.located(span) from None
-
-
-#: A form handler: (builder, the form) -> None.  Later layers add their forms.
-FormHandler = Callable[["_Builder", SList], None]
-FORMS: dict[str, FormHandler] = {}
-
-
-def form(name: str):
-    def register(fn: FormHandler) -> FormHandler:
-        FORMS[name] = fn
-        return fn
-
-    return register
-
-
-def _err(message: str, node: Node | None) -> LamaModelError:
-    return LamaModelError(message, getattr(node, "span", None))
-
-
-def _symbol(node: Node | None, what: str, parent: Node) -> str:
-    if not isinstance(node, Symbol):
-        found = "nothing" if node is None else to_text(node)
-        raise _err(f"expected {what}, found {found}", node if node is not None else parent)
-    return node.name
-
-
-class _Builder:
-    """Mutable state of one load; only :meth:`finish` makes the Model."""
-
-    def __init__(self) -> None:
-        self.objects: dict[str, ObjectDef] = {}
-        self.links: dict[str, LinkDef] = {}
-        self.symbolic: dict[str, list[tuple[str, SList, str, str, str]]] = {}
-        self.parts: dict[str, Part] = {}
-        self.part_spans: dict[str, SourceSpan | None] = {}
-        self.member_of: dict[str, str] = {}  # object or part -> the part that has it
-        self.used_at: dict[str, SourceSpan | None] = {}  # part -> where it became a member
-        self.files: list[str] = []
-        self.reading: list[str] = []
-        self.unit = "INCH"
-        self.main_unit: str | None = None
-        self.cell: dict = {}  # the work cell's forms (lama.read.cell)
-        self.cell_seen: dict[str, SourceSpan | None] = {}
-
-    def check_new_name(self, name: str, node: Node) -> None:
-        """Raise unless ``name`` is not yet an object, part or obstacle."""
-        earlier = None
-        if name in self.objects:
-            earlier = self.objects[name].span
-        elif name in self.parts:
-            earlier = self.part_spans.get(name)
-        elif any(o.name == name for o in self.cell.get("obstacles", [])) or name in ("TABLE", "VISE", "HAND"):
-            earlier = "the cell" if name in ("TABLE", "VISE", "HAND") else "an OBSTACLE"
-        else:
-            return
-        raise _err(f"expected a new name, found {name}, already defined at {earlier}", node)
-
-    # --- files ------------------------------------------------------------------
-    def read_file(self, path: Path, span: SourceSpan | None) -> None:
-        key = os.path.realpath(path)
-        if key in self.reading:
-            chain = " -> ".join(os.path.basename(p) for p in self.reading[self.reading.index(key):] + [key])
-            raise LamaModelError(f"expected no INCLUDE cycle, found {chain}", span)
-        if key in self.files:
-            return
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise LamaModelError(f"expected a readable file, found no file {path}", span) from None
-        except (OSError, UnicodeDecodeError) as e:
-            raise LamaModelError(f"expected a readable UTF-8 text file, found {path}: {e}", span) from None
-        self.reading.append(key)
-        self.read_forms(parse(text, str(path)), Path(path))
-        self.reading.pop()
-        self.files.append(key)
-
-    def read_forms(self, nodes: tuple[Node, ...], here: Path) -> None:
-        """Handle a file's forms in order; ``here`` is the file (for INCLUDE)."""
-        outer_unit = self.unit
-        self.unit = "INCH"
-        saw_form = False
-        for node in nodes:
-            if not isinstance(node, SList) or node.head is None:
-                raise _err(f"expected a form (NAME ...), found {to_text(node)}", node)
-            if node.head == "UNITS":
-                if saw_form:
-                    raise _err("expected (UNITS ...) at the top of the file, before every other form", node)
-                self._units(node)
-                saw_form = True
-                continue
-            saw_form = True
-            if node.head == "INCLUDE":
-                self._include(node, here)
-                continue
-            handler = FORMS.get(node.head)
-            if handler is None:
-                known = ", ".join(sorted(list(FORMS) + ["INCLUDE", "UNITS"]))
-                raise _err(f"expected one of the forms {known}; found ({node.head} ...)", node.items[0])
-            handler(self, node)
-        if len(self.reading) == 1:
-            self.main_unit = self.unit
-        self.unit = outer_unit
-
-    def _units(self, node: SList) -> None:
-        if len(node.items) != 2 or not isinstance(node.items[1], Symbol) or node.items[1].name not in FILE_UNITS:
-            found = to_text(node.items[1]) if len(node.items) > 1 else "nothing"
-            raise _err(f"expected (UNITS {'|'.join(FILE_UNITS)}), found {found}", node.items[1] if len(node.items) > 1 else node)
-        self.unit = node.items[1].name
-
-    def _include(self, node: SList, here: Path) -> None:
-        if len(node.items) != 2 or not isinstance(node.items[1], String):
-            raise _err('expected (INCLUDE "file.lama")', node)
-        target = here.parent / node.items[1].value
-        self.read_file(target, node.items[1].span)
-
-    # --- helpers ----------------------------------------------------------------
-    def object_name(self, node: Node | None, parent: Node, role: str) -> str:
-        name = _symbol(node, f"the name of an object ({role})", parent)
-        if name not in self.objects:
-            if name in self.parts:
-                raise _err(f"expected an object, found the part {name}; LINK its objects (its root is {self.parts[name].root})", node)
-            known = ", ".join(self.objects) or "none defined yet"
-            raise _err(f"expected a defined object, found {name}; objects: {known}", node)
-        return name
-
-    def root_of(self, name: str) -> tuple[str, Frame]:
-        """The root of ``name``'s link tree and ``name``'s frame in it."""
-        frame = Frame.identity()
-        seen = set()
-        while name in self.links or name in self.symbolic:
-            if name in self.symbolic:
-                self.solve_symbolic(name)
-            link = self.links[name]
-            frame = link.frame @ frame
-            if name in seen:  # defensive: LINK rejects cycles
-                raise LamaModelError(f"the links through {name} form a cycle")
-            seen.add(name)
-            name = link.parent
-        return name, frame
-
-    def solve_symbolic(self, name: str, _stack: tuple[str, ...] = ()) -> None:
-        if name not in self.symbolic:
-            return
-        if name in _stack:
-            raise LamaModelError(f"the symbolic links of {' -> '.join(_stack + (name,))} depend on each other in a cycle")
-        entries = self.symbolic[name]
-        prim = self.objects[name].primitive
-        relations = []
-        root = None
-        first_base_frame = None
-        for kind, node, mine_feat, base, base_feat in entries:
-            for dep in (base,):
-                if dep in self.symbolic:
-                    self.solve_symbolic(dep, _stack + (name,))
-            base_root, base_frame = self.root_of(base)
-            if base_root == name:
-                raise _err(f"expected {base} not to hang from {name}: the relation would link {name} to itself", node)
-            if root is None:
-                root, first_base_frame = base_root, base_frame
-            elif base_root != root:
-                raise _err(
-                    f"expected the relations of {name} to refer to objects linked together; "
-                    f"{base} is not linked to {entries[0][3]}",
-                    node,
-                )
-            mine = prim.feature(mine_feat)
-            theirs = self.objects[base].primitive.feature(base_feat).transformed(base_frame)
-            relations.append(LinkRelation(kind, mine, theirs, base, to_text(node)))
-        axisymmetric = isinstance(prim, Cylinder) and all(
-            _coaxial(link, self.objects[child].primitive)
-            for child, link in self.links.items()
-            if link.parent == name
-        )
-        span = entries[0][1].span
-        try:
-            frame_in_root = solve_link(relations, name, axisymmetric, first_base_frame)
-        except LamaUserError as e:
-            raise e.located(span) from None
-        base0 = entries[0][3]
-        _, base0_frame = self.root_of(base0)
-        del self.symbolic[name]
-        self.links[name] = LinkDef(name, base0, base0_frame.inverse() @ frame_in_root, span, symbolic=True)
-
-    # --- finish -----------------------------------------------------------------
-    def finish(self) -> Model:
-        for name in list(self.symbolic):
-            self.solve_symbolic(name)
-        loose = [o for o in self.objects.values() if o.name not in self.member_of]
-        if loose:
-            names = ", ".join(o.name for o in loose)
-            raise LamaModelError(
-                f"expected every object to be a member of a PART, found {names} in none", loose[0].span
-            )
-        top = tuple(name for name in self.parts if name not in self.member_of)
-        for name in top:
-            root = self.parts[name].root
-            if root in self.links:
-                link = self.links[root]
-                raise LamaModelError(
-                    f"expected the PART {name}, whose root {root} is LINKed to {link.parent}, "
-                    f"to be a member of a PART that also has {link.parent}",
-                    link.span,
-                )
-        cell = None
-        if self.cell_seen or self.cell:
-            cell = CellSpec(
-                manipulator=self.cell.get("manipulator", Manipulator()),
-                table=self.cell.get("table", Table()),
-                vise=self.cell.get("vise"),
-                obstacles=tuple(self.cell.get("obstacles", [])),
-                places=tuple(self.cell.get("places", [])),
-                unit=self.main_unit or "INCH",
-            )
-        return Model(
-            parts=MappingProxyType(dict(self.parts)),
-            top_parts=top,
-            objects=MappingProxyType(dict(self.objects)),
-            links=MappingProxyType(dict(self.links)),
-            unit=self.main_unit or "INCH",
-            files=tuple(self.files),
-            part_spans=MappingProxyType(dict(self.part_spans)),
-            cell=cell,
-        )
-
-
-def _coaxial(link: LinkDef, prim: Primitive) -> bool:
-    """A child linked on the cylinder's axis, itself a cylinder about that axis."""
-    r = link.frame.rotation
-    t = link.frame.translation
-    return isinstance(prim, Cylinder) and abs(abs(r[2, 2]) - 1.0) < 1e-9 and abs(t[0]) < 1e-12 and abs(t[1]) < 1e-12
 
 
 def _properties(node: SList, start: int) -> dict[str, SList]:
@@ -353,7 +55,6 @@ def _properties(node: SList, start: int) -> dict[str, SList]:
     return props
 
 
-@form("OBJECT")
 def _object(b: _Builder, node: SList) -> None:
     props = _properties(node, 1)
     if "TYPE" not in props:
@@ -381,23 +82,17 @@ def _object(b: _Builder, node: SList) -> None:
             raise _err(f"expected ({key} number), found {to_text(p)}", p)
 
     def length(key: str) -> float:
-        return positive_scalar(props[key].items[1], Dimension.LENGTH, b.unit, key)
+        return checked(props[key].items[1], SIZE, b.unit, key)
 
     negative = tname.endswith("-HOLE")
     if tname.startswith("RECT"):
         prim: Primitive = Cuboid(length("X"), length("Y"), length("Z"), negative)
     else:
-        sides = 8
-        if "SIDES" in props:
-            s = props["SIDES"].items[1]
-            if not isinstance(s, Number) or not isinstance(s.value, int) or s.value < 3:
-                raise _err(f"expected SIDES to be an integer of at least 3, found {to_text(s)}", s)
-            sides = s.value
+        sides = read_sides(props["SIDES"].items[1]) if "SIDES" in props else 8
         prim = Cylinder(length("RADIUS"), length("LENGTH"), sides, negative)
     b.objects[name] = ObjectDef(name, prim, node.span)
 
 
-@form("LINK")
 def _link(b: _Builder, node: SList) -> None:
     items = node.items
     if len(items) < 3:
@@ -410,8 +105,8 @@ def _link(b: _Builder, node: SList) -> None:
     for key, p in props.items():
         if key not in ("OFFSET", "ANGLES"):
             raise _err(f"expected (OFFSET ...) or (ANGLES ...), found ({key} ...)", p.items[0])
-    offset = vector(props["OFFSET"].items[1:], Dimension.LENGTH, b.unit, props["OFFSET"]) if "OFFSET" in props else (0.0, 0.0, 0.0)
-    angles = vector(props["ANGLES"].items[1:], Dimension.ANGLE, b.unit, props["ANGLES"]) if "ANGLES" in props else (0.0, 0.0, 0.0)
+    offset = checked_vector(props["OFFSET"].items[1:], COORDINATE, b.unit, props["OFFSET"], what="OFFSET") if "OFFSET" in props else (0.0, 0.0, 0.0)
+    angles = checked_vector(props["ANGLES"].items[1:], ANGLE, b.unit, props["ANGLES"], what="ANGLES") if "ANGLES" in props else (0.0, 0.0, 0.0)
     _check_new_link(b, child, parent, node)
     b.links[child] = LinkDef(child, parent, Frame.from_offset_angles(offset, angles), node.span)
 
@@ -467,11 +162,6 @@ def _symbolic(b: _Builder, node: SList) -> None:
     b.symbolic.setdefault(child, []).append((node.head, node, mine, base, theirs))
 
 
-for _name in SYMBOLIC_LINKS:
-    FORMS[_name] = _symbolic
-
-
-@form("PART")
 def _part(b: _Builder, node: SList) -> None:
     items = node.items
     name = _symbol(items[1] if len(items) > 1 else None, "a part name", node)
@@ -484,7 +174,7 @@ def _part(b: _Builder, node: SList) -> None:
             if len(item.items) != 2:
                 raise _err(f"expected ({item.head} value)", item)
             if item.head == "DENSITY":
-                density = positive_scalar(item.items[1], Dimension.NUMBER, b.unit, "DENSITY (kg/m^3)")
+                density = checked(item.items[1], DENSITY, b.unit, "DENSITY")
             else:
                 mat = _symbol(item.items[1], "a material", item)
                 if mat not in MATERIAL_DENSITY:
@@ -532,10 +222,13 @@ def _part(b: _Builder, node: SList) -> None:
     frames: dict[str, Frame] = {root: Frame.identity()}
 
     def frame_of(o: str) -> Frame:
-        if o not in frames:
-            link = b.links[o]
-            frames[o] = frame_of(link.parent) @ link.frame
-        return frames[o]
+        chain = []  # o and its LINK parents up to one whose frame is known
+        while o not in frames:
+            chain.append(o)
+            o = b.links[o].parent
+        for name in reversed(chain):
+            frames[name] = frames[b.links[name].parent] @ b.links[name].frame
+        return frames[chain[0]] if chain else frames[o]
 
     objects = tuple(
         PartObject(o, b.objects[o].primitive, frame_of(o), None if o == root else b.links[o].parent,
@@ -551,7 +244,6 @@ def _part(b: _Builder, node: SList) -> None:
         b.member_of.setdefault(o, name)
 
 
-@form("ALIAS")
 def _alias(b: _Builder, node: SList) -> None:
     items = node.items
     if len(items) < 4:
@@ -583,20 +275,36 @@ def _alias(b: _Builder, node: SList) -> None:
     b.parts[part_name] = part.with_alias(alias, target)
 
 
+#: Every form of a ``.lama`` file and the function that reads it (INCLUDE and
+#: UNITS are the builder's own): the parts (LANGUAGE.md 3) and the cell (4-5).
+FORMS: Mapping[str, FormHandler] = MappingProxyType({
+    "OBJECT": _object,
+    "LINK": _link,
+    **{name: _symbolic for name in SYMBOLIC_LINKS},
+    "PART": _part,
+    "ALIAS": _alias,
+    "MANIPULATOR": cell.read_manipulator,
+    "TABLE": cell.read_table,
+    "VISE": cell.read_vise,
+    "OBSTACLE": cell.read_obstacle,
+    "PLACE": cell.read_place,
+})
+
+
 def load(path: str | os.PathLike) -> Model:
     """Read ``path`` and its includes into a :class:`Model`.
 
     Raises a :class:`lama.errors.LamaUserError` with the file, line and column of
     the first problem; no partial model escapes.
     """
-    b = _Builder()
+    b = _Builder(FORMS)
     b.read_file(Path(path), None)
     return b.finish()
 
 
 def loads(text: str, file: str = "<string>") -> Model:
     """Read a model from text; INCLUDEs resolve relative to ``file``'s folder."""
-    b = _Builder()
+    b = _Builder(FORMS)
     nodes = parse(text, file)
     b.reading.append(f"<text:{file}>")
     b.read_forms(nodes, Path(file))

@@ -13,9 +13,9 @@ from lama.constraints.relations import (
     Direction, Ref, Relation,
 )
 from lama.errors import LamaModelError
+from lama.read.limits import ANGLE, ANGLE_TOLERANCE, COORDINATE, FRACTION, LENGTH_TOLERANCE
 from lama.read.sexpr import FeaturePath, Node, SList, Symbol, to_text
-from lama.read.values import scalar
-from lama.units import Dimension
+from lama.read.values import checked
 
 _ARITY = {k: 2 for k in PAIR_RELATIONS + tuple(ORDER_RELATIONS) + tuple(WEAK_RELATIONS)}
 _ARITY["BETWEEN"] = 3
@@ -70,9 +70,7 @@ def read_relation(node: Node, unit: str) -> Relation:
             raise LamaModelError(f"expected PARTLY to modify FITS-IN (thesis III.5), found {inner.kind}", args[0].span)
         value = None
         if len(args) == 2:
-            value = scalar(args[1], Dimension.NUMBER, unit)
-            if not 0.0 < value < 1.0:
-                raise LamaModelError(f"expected a fraction strictly between 0 and 1, found {to_text(args[1])}", args[1].span)
+            value = checked(args[1], FRACTION, unit, "the fraction of PARTLY")
         return Relation(kind, (inner,), value=value, span=node.span)
     if kind == "ALMOST":
         if len(args) != 2:
@@ -81,16 +79,14 @@ def read_relation(node: Node, unit: str) -> Relation:
         allowed = ("ALIGNED+", "ALIGNED-", "FACING+", "FACING-", "OVERLAPS", "AGAINST", "CONTACT")
         if inner.kind not in allowed:
             raise LamaModelError(f"expected ALMOST to modify one of {', '.join(allowed)} (thesis III.5), found {inner.kind}", args[0].span)
-        dim = Dimension.ANGLE if inner.kind in ("ALIGNED+", "ALIGNED-", "FACING+", "FACING-") else Dimension.LENGTH
-        value = scalar(args[1], dim, unit)
-        if value < 0:
-            raise LamaModelError("expected a tolerance of at least 0", args[1].span)
+        angular = inner.kind in ("ALIGNED+", "ALIGNED-", "FACING+", "FACING-")
+        value = checked(args[1], ANGLE_TOLERANCE if angular else LENGTH_TOLERANCE, unit, "the tolerance of ALMOST")
         return Relation(kind, (inner,), value=value, span=node.span)
     if kind in MOTION_RELATIONS:
         if len(args) not in (2, 3) or not isinstance(args[1], Symbol) or args[1].name not in ("X", "Y", "Z"):
             raise LamaModelError(f"expected ({kind} object X|Y|Z [amount])", node.span)
-        dim = Dimension.LENGTH if kind == "FREE-TO-MOVE" else Dimension.ANGLE
-        value = scalar(args[2], dim, unit) if len(args) == 3 else None
+        rng = COORDINATE if kind == "FREE-TO-MOVE" else ANGLE
+        value = checked(args[2], rng, unit, f"the amount of {kind}") if len(args) == 3 else None
         return Relation(kind, (read_ref(args[0]),), value=value, axis=args[1].name, span=node.span)
     want = _ARITY[kind]
     if len(args) != want:

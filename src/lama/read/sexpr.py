@@ -13,6 +13,9 @@ Lexical rules:
 - A token ending in ``:`` (longer than one character) is a keyword; a lone ``:``
   is the step separator of the thesis's strategies.
 - Any other token is a symbol, case-insensitive (kept in upper case).
+- Brackets nest at most :data:`lama.read.limits.MAX_NESTING` deep; a deeper
+  one is a syntax error at that bracket (every later stage may then recurse
+  over a tree without meeting Python's stack limit).
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import Union
 
 from lama.errors import LamaSyntaxError, SourceSpan
+from lama.read.limits import MAX_NESTING
 
 _INT = re.compile(r"[+-]?\d+\Z")
 _FLOAT = re.compile(r"[+-]?(\d+\.\d*|\.\d+|\d+)([eE][+-]?\d+)?\Z")
@@ -196,6 +200,12 @@ def parse(text: str, file: str = "<string>") -> tuple[Node, ...]:
         items = stack[-1][2] if stack else top
         if ch in "([":
             sc.advance()
+            if len(stack) >= MAX_NESTING:
+                raise LamaSyntaxError(
+                    f"expected brackets nested at most {MAX_NESTING} deep, found this {ch!r} "
+                    f"{len(stack) + 1} deep",
+                    sc.span(line, col),
+                )
             stack.append((ch, sc.span(line, col), []))
         elif ch in ")]":
             sc.advance()

@@ -8,6 +8,10 @@ plural) says its own unit and must match the slot's dimension.  ``PI``,
 ``(- a b ...)``, ``(- a)``, ``(* a b ...)`` and ``(/ a b)``: at most one factor
 of a product may carry a unit, a divisor may not, and the terms of a sum carry
 the slot's dimension.
+
+:func:`checked` and :func:`checked_vector` read a number and check it against
+its slot's legal range (:mod:`lama.read.limits`): a value outside is an error
+at the number, with the range in the file's unit.
 """
 
 from __future__ import annotations
@@ -16,7 +20,8 @@ import math
 import re
 from typing import Sequence
 
-from lama.errors import LamaModelError
+from lama.errors import LamaInternalError, LamaModelError
+from lama.read.limits import MAX_SIDES, MIN_SIDES, Range
 from lama.read.sexpr import Node, Number, SList, Symbol, to_text
 from lama.units import LENGTH_UNITS, WRAPPERS, Dimension
 
@@ -152,3 +157,66 @@ def vector(nodes: Sequence[Node], slot: Dimension, unit: str, where: Node, n: in
     if len(nodes) != n:
         raise LamaModelError(f"expected {n} components, found {len(nodes)}", where.span)
     return tuple(scalar(c, slot, unit) for c in nodes)
+
+
+def _range_error(node: Node, rng: Range, unit: str, what: str | None, value: float) -> LamaModelError:
+    found = _describe(node)
+    if not isinstance(node, Number) and math.isfinite(value):
+        found += f" (= {value:.6g} SI)"
+    if rng.low > 0 and math.isfinite(value) and value <= 0:
+        return LamaModelError(f"expected a positive {what or rng.what}, found {found}", node.span)
+    name = f"{what} to be {rng.what}" if what else rng.what
+    return LamaModelError(f"expected {name} {rng.describe(unit)}, found {found}", node.span)
+
+
+def checked(node: Node, rng: Range, unit: str, what: str | None = None) -> float:
+    """The node as an SI value of ``rng``'s dimension, within ``rng``.
+
+    ``what`` names the slot in the message ("RADIUS"); the error points at the
+    number.
+    """
+    value = scalar(node, rng.dimension, unit)
+    if not rng.contains(value):
+        raise _range_error(node, rng, unit, what, value)
+    return value
+
+
+def checked_vector(
+    nodes: Sequence[Node], rng: Range, unit: str, where: Node, n: int = 3, what: str | None = None
+) -> tuple[float, ...]:
+    """:func:`vector`, each component within ``rng`` (an error at the component)."""
+    values = vector(nodes, rng.dimension, unit, where, n)
+    if all(rng.contains(v) for v in values):
+        return values
+    comps = _components(nodes, n)
+    for i, v in enumerate(values):
+        if not rng.contains(v):
+            at = comps[i] if comps is not None else where
+            raise _range_error(at, rng, unit, what, v)
+    raise LamaInternalError("a component out of range was not found again")
+
+
+def _components(nodes: Sequence[Node], n: int) -> Sequence[Node] | None:
+    """The component nodes as :func:`vector` reads them, when one node each."""
+    if len(nodes) == 1 and isinstance(nodes[0], SList) and nodes[0].head in WRAPPERS:
+        w = nodes[0]
+        if len(w.items) == 2 and isinstance(w.items[1], SList) and len(w.items[1].items) == n:
+            return w.items[1].items
+        return None
+    if len(nodes) == 1 and isinstance(nodes[0], SList) and nodes[0].head is None:
+        nodes = nodes[0].items
+    return nodes if len(nodes) == n else None
+
+
+def read_sides(node: Node) -> int:
+    """A cylinder's SIDES: an integer from :data:`~lama.read.limits.MIN_SIDES`
+    to :data:`~lama.read.limits.MAX_SIDES`."""
+    if not isinstance(node, Number) or not isinstance(node.value, int) or isinstance(node.value, bool):
+        bound = f"from {MIN_SIDES} to {MAX_SIDES}"
+    elif node.value < MIN_SIDES:
+        bound = f"of at least {MIN_SIDES}"
+    elif node.value > MAX_SIDES:
+        bound = f"of at most {MAX_SIDES}"
+    else:
+        return node.value
+    raise LamaModelError(f"expected SIDES to be an integer {bound}, found {_describe(node)}", getattr(node, "span", None))
