@@ -27,7 +27,8 @@ import numpy as np
 from lama.constraints.placement import build_world
 from lama.llama import read_program, run_program
 from lama.read import loads
-from lama.sim.kinematic import KinematicBackend
+from lama.sim.registry import build_backend
+from lama.sim.start import nominal_start
 
 INCH = 0.0254
 
@@ -158,7 +159,7 @@ def bench_backend(out):
     }
     for name, (start, text, motions) in cases.items():
         program = read_program(text)
-        backend = KinematicBackend(world, start)
+        backend = build_backend("kinematic", nominal_start(world, start))
         before = backend.positions()
 
         def once():

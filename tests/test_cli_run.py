@@ -5,6 +5,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 CELL = """(UNITS INCH)
@@ -38,7 +40,8 @@ def test_run_reports_the_outcome_goal_and_trace(tmp_path):
     assert doc["outcome"] == "assembled" and doc["motions"] == 1
     assert doc["goals"][0]["holds"] is True
     lines = [json.loads(x) for x in (tmp_path / "run.jsonl").read_text().splitlines()]
-    assert lines[0]["termination"] == "FORCE"
+    assert lines[0]["lama_trace"] == 1  # the header: units and frames
+    assert lines[1]["termination"] == "FORCE"
 
 
 def test_a_goal_not_met_exits_1(tmp_path):
@@ -59,3 +62,39 @@ def test_a_missing_rotation_an_unbalanced_parenthesis_and_a_loop(tmp_path):
     (tmp_path / "loop.llama").write_text("(DEFUN SPIN () (SPIN))\n(PROG () LOOP (SETQ A 1) (GO LOOP))\n")
     r = lama("run", "loop.llama", "--cell", "cell.lama", cwd=tmp_path)
     assert r.returncode == 1 and "loop.llama:2:" in r.stdout and r.stdout.startswith("limit")
+
+
+def test_a_file_that_cannot_be_read_or_written_is_refused_before_any_work(tmp_path):
+    (tmp_path / "cell.lama").write_text(CELL)
+    (tmp_path / "down.llama").write_text(DESCEND)
+    (tmp_path / "folder.llama").mkdir()
+    cases = [
+        (("run", "missing.llama", "--cell", "cell.lama"), "missing.llama"),
+        (("run", "folder.llama", "--cell", "cell.lama"), "folder.llama"),
+        (("run", "down.llama", "--cell", "nocell.lama"), "nocell.lama"),
+        (("run", "down.llama", "--cell", "cell.lama", "--trace", "no/such/folder/run.jsonl"), "no/such/folder"),
+        (("check", "missing.lama"), "missing.lama"),
+        (("query", "missing.lama", "(AGAINST [A TOP] [TABLE TOP])"), "missing.lama"),
+        (("mjcf", "cell.lama", "-o", "no/such/folder/cell.xml"), "no/such/folder"),
+        (("export", "cell.lama", "--part", "BLOCK", "-o", "no/such/folder/b.glb"), "no/such/folder"),
+        (("demo", "--out", "cell.lama"), "cell.lama"),
+    ]
+    for args, named in cases:
+        r = lama(*args, cwd=tmp_path)
+        assert r.returncode == 2, (args, r.returncode, r.stderr)
+        assert named in r.stderr and "internal error" not in r.stderr and "Traceback" not in r.stderr, (args, r.stderr)
+        assert len(r.stderr.strip().splitlines()) == 1, (args, r.stderr)
+    assert not (tmp_path / "no").exists()
+
+
+def test_the_trace_is_streamed_and_labels_its_units_and_frames(tmp_path):
+    (tmp_path / "cell.lama").write_text(CELL)
+    (tmp_path / "two.llama").write_text(DESCEND + "(CHANGE Z BY 0.5)\n(ERROR \"stop here\")\n")
+    r = lama("run", "two.llama", "--cell", "cell.lama", "--trace", "run.jsonl", cwd=tmp_path)
+    assert r.returncode == 1 and r.stdout.startswith("error")
+    lines = [json.loads(x) for x in (tmp_path / "run.jsonl").read_text().splitlines()]
+    head, motions = lines[0], lines[1:]
+    assert head["units"]["length"] == "in" and head["units"]["force"] == "N" and "LOCAL-REFF" in head["frames"]["displacements"]
+    # The run stopped on its ERROR; the trace still holds both motions made before it, lengths in inches.
+    assert [m["termination"] for m in motions] == ["FORCE", "POSITION"]
+    assert motions[1]["displacements"]["Z"] == pytest.approx(0.5, abs=1e-9)

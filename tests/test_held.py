@@ -6,7 +6,8 @@ from lama.constraints.placement import build_world
 from lama.errors import LamaModelError
 from lama.llama import read_program, run_program
 from lama.read import loads
-from lama.sim.kinematic import KinematicBackend
+from lama.sim.registry import build_backend
+from lama.sim.start import nominal_start
 from lama.units import INCH
 
 CELL = """(UNITS INCH)
@@ -27,7 +28,7 @@ def test_a_held_part_moves_with_the_hand_from_the_declared_start():
     world, _ = build_world(model.cell, dict(model.parts))
     assert world.parts["BLOCK"].holder == "HAND" and world.parts["JAWED"].holder == "VISE"
     assert dict(world.manipulator.start)["Z"] == pytest.approx(2.8 * INCH)
-    backend = KinematicBackend(world, dict(world.manipulator.start))
+    backend = build_backend("kinematic", nominal_start(world))
     run_program(read_program("(UNITS INCH)\n(CHANGE Z BY 1)\n", "up.llama"), backend)
     assert backend.world.parts["BLOCK"].pose.translation[2] == pytest.approx(4.0 * INCH, abs=1e-9)
     assert backend.world.parts["JAWED"].pose.translation[2] == pytest.approx(1.5 * INCH, abs=1e-12)

@@ -26,7 +26,8 @@ from lama.llama import LlamaRuntimeError, read_program, run_program
 from lama.read.model import loads
 from lama.read.relations import read_relation
 from lama.read.sexpr import parse
-from lama.sim.kinematic import KinematicBackend
+from lama.sim.registry import build_backend
+from lama.sim.start import nominal_start
 from lama.summary import cell_summary
 from lama.units import INCH
 from tests._shared import world_from
@@ -269,7 +270,7 @@ def _inoue_backend():
     from tests._shared import world_from as _world_from
 
     world = _world_from(example_path("inoue", "cell.lama").read_text(), str(example_path("inoue", "cell.lama")))
-    return KinematicBackend(world, dict(world.manipulator.start) or None)
+    return build_backend("kinematic", nominal_start(world))
 
 
 @pytest.mark.parametrize("unit, program, message", [

@@ -43,6 +43,8 @@ def cmd_check(args) -> int:
     from lama.read.model import load
     from lama.summary import cell_summary, format_summary, model_summary
 
+    for f in args.files:
+        _readable(f)
     docs = []
     for f in args.files:
         model = load(f)
@@ -64,7 +66,7 @@ def load_world(path: str):
     from lama.errors import LamaModelError
     from lama.read.model import load
 
-    model = load(path)
+    model = load(_readable(path))
     if model.cell is None:
         raise LamaModelError(f"expected a work cell in {path} (TABLE, PLACE, ...), found only parts")
     world, reports = build_world(model.cell, dict(model.parts))
@@ -96,92 +98,134 @@ def cmd_query(args) -> int:
     return EXIT_OK if verdict.holds else EXIT_FAILED
 
 
+def _readable(path) -> str:
+    """``path`` if it is a file this process can read; else an input error naming it."""
+    from lama.errors import LamaUserError
+
+    p = Path(path)
+    if not p.exists():
+        raise LamaUserError(f"expected a readable file, found no such file: {path}")
+    if p.is_dir():
+        raise LamaUserError(f"expected a readable file, found a directory: {path}")
+    try:
+        with open(p, "rb"):
+            pass
+    except OSError as e:
+        raise LamaUserError(f"expected a readable file, found {path}: {e.strerror or e}") from None
+    return str(path)
+
+
+def _writable(path, folder: bool = False) -> str:
+    """``path`` if this process can write it (a file, or with ``folder`` a folder it
+    may create); else an input error naming it.  Nothing is created."""
+    from lama.errors import LamaUserError
+
+    p = Path(path)
+    what = "folder" if folder else "file"
+    if p.exists():
+        if folder != p.is_dir():
+            raise LamaUserError(f"expected a writable {what}, found a {'file' if folder else 'directory'}: {path}")
+        if not os.access(p, os.W_OK):
+            raise LamaUserError(f"expected a writable {what}, found {path} read-only")
+        return str(path)
+    parent = p.parent
+    while not parent.exists() and folder and parent != parent.parent:
+        parent = parent.parent
+    if not parent.exists():
+        raise LamaUserError(f"expected a writable {what}, found no folder {parent} for {path}")
+    if not parent.is_dir():
+        raise LamaUserError(f"expected a writable {what}, found {parent} is not a folder (for {path})")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise LamaUserError(f"expected a writable {what}, found the folder {parent} read-only (for {path})")
+    return str(path)
+
+
+class _TraceWriter:
+    """The run's trace as JSON lines, written while the run goes (an interrupted run
+    keeps what it did).  The first line says the units and frames of the rest:
+    lengths in the program's unit, angles in radians, forces in newtons and
+    torques in newton-(the program's unit), displacements along the axes each
+    statement was written in (its LOCAL-REFF), forces along the table's axes and
+    about the hand's origin between the fingertips."""
+
+    def __init__(self, path: str):
+        from lama.errors import LamaUserError
+
+        try:
+            self._file = open(path, "w", encoding="utf-8")
+        except OSError as e:
+            raise LamaUserError(f"expected a writable trace file, found {path}: {e.strerror or e}") from None
+        self._unit = "M"
+
+    def header(self, program: str, cell: str, backend: str, seed: int, unit: str) -> None:
+        from lama.units import UNIT_ABBREVIATION
+
+        self._unit = unit
+        u = UNIT_ABBREVIATION[unit]
+        self._write({"lama_trace": 1, "program": program, "cell": cell, "backend": backend, "seed": seed,
+                     "units": {"length": u, "angle": "rad", "force": "N", "torque": f"N*{u}", "time": "s"},
+                     "frames": {"displacements": "the statement's own axes (its LOCAL-REFF)",
+                                "forces": "the table's axes; torques about the hand's origin between the fingertips"}})
+
+    def motion(self, rec) -> None:
+        from lama.llama.names import ROTATIONS, VISE_ROTATIONS
+        from lama.units import length_from_si
+
+        unit = self._unit
+        f = rec.result.forces
+        self._write({
+            "statement": rec.text, "at": str(rec.span) if rec.span else None,
+            "termination": rec.result.termination.value,
+            "displacements": {a: (v if a in ROTATIONS + VISE_ROTATIONS else length_from_si(v, unit)) for a, v in rec.displacements.items()},
+            "forces": {"x": f.x, "y": f.y, "z": f.z, "rx": length_from_si(f.rx, unit), "ry": length_from_si(f.ry, unit),
+                       "rz": length_from_si(f.rz, unit), "g": f.g, "vg": f.vg},
+            "duration_s": rec.result.duration,
+        })
+
+    def _write(self, doc: dict) -> None:
+        self._file.write(json.dumps(doc) + "\n")
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+
 def cmd_run(args) -> int:
-    """Run a LLAMA program on a backend over the cell, sampled from the seed."""
-    import time
-
-    import numpy as np
-
-    from lama.constraints.evaluate import evaluate
-    from lama.llama import read_file, run_program
-    from lama.llama.errors import LimitExceeded, LlamaRuntimeError
+    """Run a LLAMA program on a backend over the cell: one trial (lama.verify.trial)."""
+    from lama.llama import read_file
     from lama.read.relations import read_relation
     from lama.read.sexpr import parse
+    from lama.verify.trial import Goal, Trial, run_trial
 
+    _readable(args.program)
+    _readable(args.cell)
+    if args.trace:
+        _writable(args.trace)
     model, world, _ = load_world(args.cell)
     program = read_file(args.program)
     goals = []
     for text in args.goal or ():
         nodes = parse(text, "<goal>")
-        goals.extend(read_relation(n, model.unit) for n in nodes)
-    rng = np.random.default_rng(args.seed)
-    sampled = world.sampled(rng)
-    start = dict(world.manipulator.start) or None
-    if args.backend == "physics":
-        from lama.sim.physics import PhysicsBackend
-
-        backend = PhysicsBackend(sampled, seed=args.seed, start=start)
-    else:
-        from lama.sim.kinematic import KinematicBackend
-
-        backend = KinematicBackend(sampled, start)
-    began = time.perf_counter()
-    outcome, message, trace = "assembled", "", ()
+        goals.extend(Goal(read_relation(n, model.unit), text if len(nodes) == 1 else "") for n in nodes)
+    trial = Trial(program, world, tuple(goals), backend=args.backend, seed=args.seed, unit=model.unit)
+    writer = _TraceWriter(args.trace) if args.trace else None
     try:
-        result = run_program(program, backend)
-        trace = result.trace
-        sim_time = result.time
-    except LlamaRuntimeError as e:
-        outcome = "limit" if isinstance(e, LimitExceeded) else "error"
-        message = e.render() if hasattr(e, "render") else str(e)
-        trace = getattr(e, "trace", ())
-        sim_time = getattr(e, "time", 0.0)
-    wall = time.perf_counter() - began
-    final = backend.world
-    verdicts = [(str(g), evaluate(g, final)) for g in goals]
-    if outcome == "assembled" and not all(v.holds for _, v in verdicts):
-        outcome = "goal not met"
-    doc = {
-        "program": str(args.program), "cell": str(args.cell), "backend": args.backend, "seed": args.seed,
-        "outcome": outcome, "message": message,
-        "goals": [{"relation": t, **v.to_dict()} for t, v in verdicts],
-        "motions": len(trace), "simulated_s": sim_time, "wall_s": wall,
-    }
-    penetration = getattr(backend, "penetration", None)
-    if penetration is not None and getattr(penetration, "deepest", None) is not None:
-        deepest = penetration.deepest
-        doc["penetration_m"] = float(deepest.depth) if hasattr(deepest, "depth") else float(deepest)
-        pair = getattr(penetration, "deepest_pair", None)
-        if pair:
-            doc["penetration_pair"] = list(pair)
-        between = getattr(penetration, "between", None)
-        if callable(between):
-            # Between the parts, apart from the hand and fixtures that hold them.
-            names = list(world.parts)
-            doc["penetration_between_parts_m"] = max(
-                (float(between(a, b)) for i, a in enumerate(names) for b in names[i + 1:]), default=0.0)
-    if args.trace:
-        with open(args.trace, "w") as f:
-            for rec in trace:
-                f.write(json.dumps({
-                    "statement": rec.text, "at": str(rec.span) if rec.span else None,
-                    "termination": rec.result.termination.value,
-                    "displacements": dict(rec.displacements),
-                    "forces": list(rec.result.forces.wrist()) + [rec.result.forces.g],
-                    "duration_s": rec.result.duration,
-                }) + "\n")
-    lines = [f"{outcome}: {args.program} on {args.backend} (seed {args.seed}), {len(trace)} motions, "
-             f"{sim_time:.3g} s simulated, {wall:.3g} s wall"]
-    if message:
-        lines.append("  " + message.replace("\n", "\n  "))
-    for t, v in verdicts:
-        lines.append(f"  goal {t}: {'holds' if v.holds else 'not met'} (residual {v.residual:.3g} m)"
-                     + (f" - {v.detail}" if v.detail and not v.holds else ""))
-    for key in ("penetration_m", "peak_force_n"):
-        if key in doc:
-            lines.append(f"  {key}: {doc[key]:.3g}")
-    _emit(args, doc, "\n".join(lines))
-    return EXIT_OK if outcome == "assembled" else EXIT_FAILED
+        if writer is not None:
+            writer.header(str(args.program), str(args.cell), args.backend, args.seed, program.unit)
+        result = run_trial(trial, writer.motion if writer is not None else None)
+    finally:
+        if writer is not None:
+            writer.close()
+    unit = model.unit
+    doc = {"program": str(args.program), "cell": str(args.cell), **result.to_dict(unit)}
+    # The same in SI, as before (metres).
+    doc["penetration_m"] = result.penetration.deepest
+    doc["penetration_between_parts_m"] = result.penetration_between_parts
+    if result.penetration.deepest_pair:
+        doc["penetration_pair"] = list(result.penetration.deepest_pair)
+    text = result.render(unit, what=str(args.program))
+    _emit(args, doc, text)
+    return EXIT_OK if result.assembled else EXIT_FAILED
 
 
 def _pose_argument(to: str, angles: str | None, unit: str):
@@ -230,6 +274,7 @@ def cmd_mjcf(args) -> int:
     """Write the cell's physical model, to open in MuJoCo's own viewer."""
     from lama.sim.mjcf import model_xml
 
+    _writable(args.output)
     _, world, _ = load_world(args.cell)
     xml = model_xml(world)
     try:
@@ -247,7 +292,8 @@ def cmd_export(args) -> int:
     from lama.geometry.mesh import export_part, mesh_volume
     from lama.read.model import load
 
-    model = load(args.file)
+    _writable(args.output)
+    model = load(_readable(args.file))
     part = model.part(args.part)
     mesh = export_part(part, args.output)
     poly = part.polyhedral_volume()
@@ -305,6 +351,7 @@ def cmd_demo(args) -> int:
     from lama.read.model import load
     from lama.summary import cell_summary, format_summary, model_summary
 
+    _writable(args.out, folder=True)
     model = load(example_path("piston", "cell.lama"))
     summary = model_summary(model, "examples/piston/cell.lama")
     world, reports = build_world(model.cell, dict(model.parts))
@@ -353,7 +400,10 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a LLAMA program on a backend over a cell (exit 1 if it does not assemble)")
     r.add_argument("program", metavar="PROGRAM")
     r.add_argument("--cell", required=True, help="the .lama cell the program runs in")
-    r.add_argument("--backend", choices=("kinematic", "physics"), default="kinematic")
+    from lama.sim.registry import BACKENDS
+
+    r.add_argument("--backend", choices=tuple(BACKENDS), default="kinematic",
+                   help="; ".join(f"{k}: {v.summary}" for k, v in BACKENDS.items()) + " (default: kinematic)")
     r.add_argument("--seed", type=int, default=0, help="seed for the cell's declared uncertainty and sensor noise")
     r.add_argument("--goal", action="append", metavar="RELATION", help="a relation the final state must satisfy (repeatable)")
     r.add_argument("--trace", metavar="FILE", help="write one JSON line per motion")

@@ -18,7 +18,8 @@ import pytest
 
 from lama.constraints.placement import build_world
 from lama.read import loads
-from lama.sim.kinematic import SPEED_TRANSLATION, KinematicBackend
+from lama.sim.kinematic import SPEED_TRANSLATION
+from lama.sim.start import SENSOR_BIAS_FORCE, nominal_start
 
 INCH = 0.0254
 #: The manipulator's ACCURACY and RESOLUTION as CELL declares them (metres).
@@ -138,12 +139,12 @@ KINEMATIC = Promises(
 
 
 def kinematic(world, start):
-    return KinematicBackend(world, start)
+    return build_backend("kinematic", nominal_start(world, start))
 
 
 # --- the physical backend: MuJoCo, seeded errors, a 1 kHz controller ----------------------------
 
-from lama.sim.registry import backend_at
+from lama.sim.registry import backend_at, build_backend
 
 try:
     from lama.sim import mjcf
@@ -198,8 +199,8 @@ def _physics_promises() -> Promises:
         # In free motion a reading is the bias (SENSOR_BIAS_FORCE) and the noise
         # (4 sigma; the grip's SENSOR_NOISE_GRIP is the largest) plus the hand's
         # inertia (its ~45 g at ACCELERATION 0.1 m/s^2: 5 mN).
-        quiet=max(ph.SENSOR_BIAS_FORCE + 4 * ph.SENSOR_NOISE_FORCE, 4 * ph.SENSOR_NOISE_GRIP) + 0.005,
-        noise=ph.SENSOR_BIAS_FORCE + 4 * ph.SENSOR_NOISE_FORCE,
+        quiet=max(SENSOR_BIAS_FORCE + 4 * ph.SENSOR_NOISE_FORCE, 4 * ph.SENSOR_NOISE_GRIP) + 0.005,
+        noise=SENSOR_BIAS_FORCE + 4 * ph.SENSOR_NOISE_FORCE,
         grip_noise=4 * ph.SENSOR_NOISE_GRIP,
         overshoot_guarded=ticks * mjcf.HAND_KP * ph.SPEED_GUARDED * dt + trip_noise,
         overshoot_free=ticks * mjcf.HAND_KP * ph.SPEED_FREE * dt + trip_noise,
@@ -211,7 +212,7 @@ def _physics_promises() -> Promises:
         overshoot_torque=ticks * mjcf.R_KP * ph.ROTATION_SPEED_GUARDED * dt + 2 * 4 * ph.SENSOR_NOISE_TORQUE,
         # A complying axis stops moving once its force is within COMPLY_DEADBAND of
         # its goal; the reading adds its bias and noise.
-        comply=ph.COMPLY_DEADBAND + ph.SENSOR_BIAS_FORCE + 4 * ph.SENSOR_NOISE_FORCE,
+        comply=ph.COMPLY_DEADBAND + SENSOR_BIAS_FORCE + 4 * ph.SENSOR_NOISE_FORCE,
         # ... and it moves at ADMITTANCE_TRANSLATION (2e-3 (m/s)/N) times the force
         # beyond that: following a surface at v it lags by v / ADMITTANCE.
         comply_lag=1.0 / ph.ADMITTANCE_TRANSLATION,

@@ -9,7 +9,12 @@ import pytest
 from lama.errors import LamaModelError
 from lama.llama import LlamaRuntimeError, read_program, run_program
 from lama.sim import kinematic as K
-from lama.sim.kinematic import KinematicBackend
+from lama.sim.registry import build_backend
+from lama.sim.start import nominal_start
+
+
+def KinematicBackend(world, start):  # noqa: N802 - the backend on the cell exactly as declared
+    return build_backend("kinematic", nominal_start(world, start))
 from lama.sim.kinematic.compliance import compliant_velocity, stop_force
 from lama.sim.protocol import (
     AxisMotion,

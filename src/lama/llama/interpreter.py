@@ -58,7 +58,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -175,10 +175,12 @@ _ROTATION_BY_INDEX = ("RX", "RY", "R")
 class Interpreter:
     """Runs one program on one backend.  Use :func:`run_program`."""
 
-    def __init__(self, program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions()):
+    def __init__(self, program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions(),
+                 on_motion: Callable[[MotionRecord], None] | None = None):
         self.program = program
         self.backend = backend
         self.options = options
+        self._on_motion = on_motion
         self.unit = program.unit
         self.steps = 0
         self.time = 0.0
@@ -198,6 +200,9 @@ class Interpreter:
         }
         self._frames: list[dict[str, object]] = []
         self._calls: list[SourceSpan | None] = []
+        # The compound form evaluated last: where a run that exhausts Python's
+        # stack stops (the frames, and _calls, are gone by the time it is caught).
+        self._at = None
         self._handlers = {
             T.Num: self._num,
             T.Str: self._str,
@@ -243,14 +248,20 @@ class Interpreter:
             for form in self.program.forms:
                 value = self._eval(form)
         except RecursionError:
-            span = self._calls[-1] if self._calls else None
-            raise self._limit("the interpreter's stack was exhausted (nested forms too deep)", "depth", span) from None
+            at = self._at
+            text = f" while executing {_short(at)}" if at is not None else ""
+            raise self._limit(
+                f"stopped when the interpreter's stack was exhausted (calls and forms nested too deep){text}",
+                "depth",
+                at.span if at is not None else None,
+            ) from None
         return RunResult(value, self.steps, self.time, tuple(self.trace))
 
     def _eval(self, node):
         return self._handlers[type(node)](node)
 
     def _tick(self, node) -> None:
+        self._at = node
         self.steps += 1
         if self.steps > self.options.max_steps:
             raise self._limit(
@@ -624,6 +635,8 @@ class Interpreter:
                 displacements[local_axis] = sign * d
         record = MotionRecord(node.span, expression_text(node), command, result, displacements)
         self.trace.append(record)
+        if self._on_motion is not None:
+            self._on_motion(record)
         self._last = record
         self.time += result.duration
         if self.time > self.options.max_time:
@@ -685,8 +698,13 @@ def _rejection_text(e: MotionRejected, unit: str) -> str:
             f"found a target of {e.target * k + 0.0:.6g} {u}")
 
 
-def run_program(program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions()) -> RunResult:
+def run_program(program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions(),
+                on_motion: Callable[[MotionRecord], None] | None = None) -> RunResult:
     """Check ``program`` against ``backend``'s manipulator, then run it.
+
+    ``on_motion`` is called with each :class:`MotionRecord` as soon as its
+    motion ends (a trace streamed while the run goes keeps what an interrupted
+    run did).
 
     Raises :class:`~lama.llama.errors.LlamaSyntaxError` (exit 2) when the check
     fails, before anything moves; :class:`~lama.llama.errors.ProgramError` for
@@ -695,7 +713,7 @@ def run_program(program: T.Program, backend: ManipulatorBackend, options: RunOpt
     """
     if options.check:
         check_program(program, backend.axes, backend.name)
-    return Interpreter(program, backend, options).run()
+    return Interpreter(program, backend, options, on_motion).run()
 
 
 __all__ = [

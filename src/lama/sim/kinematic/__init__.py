@@ -79,11 +79,16 @@ The model (deterministic; every constant is documented where it is defined, in
   force-driven motion with no distance pushes at most to the axis's limit.
 - *Time.*  A motion takes its longest axis's travel over that axis's speed
   (:data:`SPEED_TRANSLATION`, :data:`SPEED_ROTATION`, :data:`SPEED_GRIP`),
-  plus :data:`STALL_TIME` when it ends by TIME.
+  plus :data:`STALL_TIME` (:attr:`KinematicOptions.stall_time`) when it ends by TIME.
+- *Errors.*  The backend starts from a trial's :class:`lama.sim.start.StartState`,
+  the same draw the physical backend starts from: the parts and the vise where
+  their drawn errors put them, the hand at its commanded position plus the
+  drawn positioning error (its encoders read the commanded position, without
+  the error).  Motions are then exact (no RESOLUTION rounding), readings exact
+  (the drawn sensor bias and noise are the physical sensor's).
 - Not modelled: rotating and gripping at once, moving the hand and the vise
   at once (both refused), rotations other than R and VRY, friction, pushing by
-  the hand, the manipulator's ACCURACY (positions are exact; the physics
-  backend samples errors).
+  the hand.
 """
 
 from lama.sim.kinematic.backend import (
@@ -94,6 +99,7 @@ from lama.sim.kinematic.backend import (
     SPEED_TRANSLATION,
     STALL_TIME,
     KinematicBackend,
+    KinematicOptions,
 )
 from lama.sim.kinematic.compliance import MAX_FORCE
 from lama.sim.kinematic.contact import CONTACT_GAP
@@ -105,6 +111,7 @@ __all__ = [
     "DEFAULT_REACH_Z",
     "DEFAULT_START_HEIGHT",
     "KinematicBackend",
+    "KinematicOptions",
     "MAX_EVENTS",
     "MAX_FORCE",
     "NORMAL_SNAP",

@@ -11,7 +11,7 @@ ends a blocked motion at the force
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Mapping
 
 import numpy as np
@@ -34,6 +34,8 @@ from lama.sim.kinematic.contact import (
 )
 from lama.sim.protocol import (
     AXIS_FIELD,
+    PenetrationReport,
+    little_robot_axes,
     AllOf,
     Forces,
     ManipulatorViews,
@@ -42,8 +44,8 @@ from lama.sim.protocol import (
     MotionResult,
     Termination,
     axis_limits,
-    default_start,
 )
+from lama.sim.start import HAND_TRANSLATIONS, StartState
 from lama.spatial.intersection import Solid
 from lama.spatial.world import Placed, World
 from lama.tolerances import LENGTH_EPS, OVERLAP_EPS, PROBE_FRACTION, SLOPE_EPS
@@ -67,35 +69,51 @@ _HAND_AXES = ("X", "Y", "Z", "R", "G")
 _VISE_AXES = ("VRY", "VG")
 
 
+@dataclass(frozen=True)
+class KinematicOptions:
+    """The kinematic backend's knobs (defaults: the module's constants):
+    ``stall_time``, the seconds a stalled motion waits before it ends by TIME."""
+
+    stall_time: float = STALL_TIME
+
+    def __post_init__(self):
+        if not self.stall_time >= 0.0:
+            raise ValueError(f"expected a stall time >= 0, found {self.stall_time}")
+
+
 class KinematicBackend(ManipulatorViews):
     """The Little Robot on exact geometry (see :mod:`lama.sim.kinematic`).
 
-    ``world`` is the cell (parts with holder "HAND" start held, with "VISE"
-    clamped); ``start`` gives axis positions to start from (default: X and Y
-    0, Z :data:`DEFAULT_START_HEIGHT`, R 0, G fully open, VRY 0, VG the vise's
-    opening).  The hand must start clear of everything.
+    ``start`` is the trial's :class:`lama.sim.start.StartState`: the cell as it
+    really is (``start.world``: parts with holder "HAND" start held, with
+    "VISE" clamped; the VISE where its drawn error puts it) and the axes,
+    commanded and true.  The hand really is at its commanded position plus the
+    drawn positioning error (``start.hand_error``); X, Y and Z read the
+    commanded position (the encoders do not see the error), as on the physical
+    backend.  Readings are exact: the drawn sensor bias is the physical
+    sensor's, and this backend has no sensor noise either.  ``options``:
+    :class:`KinematicOptions` (None: the defaults).  The hand must start clear
+    of everything.  Build it by name with :func:`lama.sim.registry.build_backend`.
     """
 
-    def __init__(self, world: World, start: Mapping[str, float] | None = None):
+    def __init__(self, start: StartState, options: KinematicOptions | None = None):
+        self._start = start
+        self._options = KinematicOptions() if options is None else options
+        world = start.world
         self._world = world
         m = world.manipulator
         self._manipulator = m
-        self._axes = tuple("R" if a == "RZ" else a for a in m.axes)
+        self._axes = little_robot_axes(m)
         vise = world.vise
         self._limits = axis_limits(world)
-        q = default_start(world)
-        for k, v in dict(start or {}).items():
-            key = "R" if k == "RZ" else k
-            if key not in q:
-                raise LamaModelError(f"expected a start position of an axis ({' '.join(q)}), found {k}")
-            q[key] = float(v)
-        for k, (lo, hi) in self._limits.items():
-            if not (lo - LENGTH_EPS <= q[k] <= hi + LENGTH_EPS):
-                raise LamaModelError(f"expected the start of {k} within {lo:.6g}..{hi:.6g}, found {q[k]:.6g}")
-        self._q = q
+        self._q = dict(start.axes)
+        self._offset = dict(zip(HAND_TRANSLATIONS, start.hand_error))
+        self._vise_error = world.fixtures["VISE"].pose if "VISE" in world.fixtures else Frame.identity()
         self._squeeze = 0.0
         self._vise_squeeze = 0.0
         self._forces = Forces()
+        self._peak = dict.fromkeys(Forces.__slots__, 0.0)
+        self._penetration: dict[tuple[str, str], float] = {}
         self._solids: dict[str, Solid] = {}
         self._fixture_items: dict[str, list[Item]] = {}
         self._hand_models = self._hand_solids()
@@ -116,18 +134,61 @@ class KinematicBackend(ManipulatorViews):
             raise MotionRejected(f"expected an axis of {self.name} ({' '.join(self._axes)}), found {axis}", axis)
         return self._limits[axis]
 
+    @property
+    def start(self) -> StartState:
+        """The start this backend was built from."""
+        return self._start
+
+    @property
+    def options(self) -> KinematicOptions:
+        return self._options
+
     def position(self, axis: str) -> float:
+        """Where the manipulator believes the axis is: X, Y and Z less the hand's
+        drawn positioning error, the rest exactly."""
         if axis not in self._q or axis not in self._axes:
             raise MotionRejected(f"expected an axis of {self.name} ({' '.join(self._axes)}), found {axis}", axis)
+        return self._q[axis] - self._offset.get(axis, 0.0)
+
+    def true_position(self, axis: str) -> float:
+        """Where the axis really is."""
         return self._q[axis]
 
+    def _true_limits(self, axis: str) -> tuple[float, float]:
+        """The range of ``axis`` where the axis really is: the limits bound what the
+        encoders read (:meth:`limits`), so the true ones carry the hand's offset."""
+        lo, hi = self._limits[axis]
+        off = self._offset.get(axis, 0.0)
+        return lo + off, hi + off
+
     def positions(self) -> Mapping[str, float]:
-        return {a: self._q[a] for a in self._axes if a in self._q}
+        return {a: self.position(a) for a in self._axes if a in self._q}
 
     def forces(self) -> Forces:
         return self._forces
 
+    @property
+    def peak_forces(self) -> Forces:
+        """The largest magnitude of every reading since the start (each motion's
+        reading at its end: quasi-static forces only rise until a motion stops)."""
+        return Forces(**self._peak)
+
+    @property
+    def penetration(self) -> PenetrationReport:
+        """The deepest overlap of each pair of solids at the end of any motion, beyond
+        the touching band (:data:`lama.tolerances.OVERLAP_EPS`).  Rigid stops keep
+        the motions themselves out of each other; what is found is what the start
+        already had, or what a motion the model does not stop (a part released
+        into another) left."""
+        return PenetrationReport(self._penetration)
+
     def hand_pose(self) -> Frame:
+        """The hand's frame as the manipulator believes it (its encoders)."""
+        return Frame(rot_z(self.position("R")), (self.position("X"), self.position("Y"), self.position("Z")),
+                     check=False)
+
+    def true_hand_pose(self) -> Frame:
+        """The hand's frame where it really is."""
         q = self._q
         return Frame(rot_z(q["R"]), (q["X"], q["Y"], q["Z"]), check=False)
 
@@ -149,7 +210,7 @@ class KinematicBackend(ManipulatorViews):
         fx, _fy, fz = m.finger
         wz = m.wrist[2]
         g = self._q["G"]
-        pose = self.hand_pose()
+        pose = self.true_hand_pose()
         return {
             "WRIST": pose @ Frame.translation_only((0.0, 0.0, fz + wz / 2.0)),
             "FINGER-1": pose @ Frame.translation_only((-(g + fx) / 2.0, 0.0, fz / 2.0)),
@@ -170,7 +231,7 @@ class KinematicBackend(ManipulatorViews):
         turn = self._vise_pose()
         objects = tuple(o if o.name == "BASE" else replace(o, frame=turn @ o.frame) for o in part.objects)
         fixtures = dict(world.fixtures)
-        fixtures["VISE"] = Placed(replace(part, objects=objects), Frame.identity())
+        fixtures["VISE"] = Placed(replace(part, objects=objects), self._vise_error)
         return replace(world, vise=vise, fixtures=fixtures)
 
     def _solid(self, name: str, placed: Placed) -> Solid:
@@ -261,10 +322,35 @@ class KinematicBackend(ManipulatorViews):
         base = Forces(g=self._squeeze if self.held() else 0.0, vg=self._vise_squeeze)
         if guard is not None and not guard.holds(base):
             self._forces = base
-            return MotionResult(Termination.FORCE, {}, base, 0.0, ())
+            return self._ended(MotionResult(Termination.FORCE, {}, base, 0.0, ()))
         if vise:
-            return self._vise_motion(vise[0], targets[vise[0]], pushes, guard, command.emergency_stop, base)
-        return self._hand_motion(targets, pushes, guard, command.emergency_stop, base, comply)
+            return self._ended(self._vise_motion(vise[0], targets[vise[0]], pushes, guard, command.emergency_stop, base))
+        return self._ended(self._hand_motion(targets, pushes, guard, command.emergency_stop, base, comply))
+
+    def _ended(self, result: MotionResult) -> MotionResult:
+        """Keep a motion's peaks and the overlaps it left (:attr:`peak_forces`,
+        :attr:`penetration`)."""
+        peak = self._peak
+        for k in peak:
+            peak[k] = max(peak[k], abs(getattr(result.forces, k)))
+        self._measure_penetration()
+        return result
+
+    def _measure_penetration(self) -> None:
+        """The deepest overlap of every pair of solids now (parts, the hand, the
+        fixtures; a mechanism's own pieces and two fixtures never count)."""
+        items = self._scene_items({})
+        scene = Scene(items, {}, self._probe(), False)
+        fixtures = set(self._world.fixtures)
+        pen = self._penetration
+        for i, a in enumerate(items):
+            for b in items[i + 1:]:
+                if a.owner == b.owner or (a.owner in fixtures and b.owner in fixtures) or not near(a, b, 0.0):
+                    continue
+                d = scene.distance(a, b, 0.0)[0]
+                if d < -OVERLAP_EPS:
+                    key = tuple(sorted((a.owner, b.owner)))
+                    pen[key] = max(pen.get(key, 0.0), -d)
 
     def _plan(self, command: MotionCommand):
         targets: dict[str, float] = {}
@@ -273,7 +359,7 @@ class KinematicBackend(ManipulatorViews):
         for m in command.motions:
             if m.axis not in self._axes or m.axis not in self._limits:
                 raise MotionRejected(f"expected an axis of {self.name} ({' '.join(self._axes)}), found {m.axis}", m.axis)
-            lo, hi = self._limits[m.axis]
+            lo, hi = self._true_limits(m.axis)  # the limits are the encoders': the true ones carry the offset
             q = self._q[m.axis]
             if m.displacement is None:
                 d = (hi if m.direction > 0 else lo) - q
@@ -283,9 +369,11 @@ class KinematicBackend(ManipulatorViews):
                     if m.axis in ("G", "VG"):
                         d = min(max(q + d, lo), hi) - q
                     else:
+                        off = self._offset.get(m.axis, 0.0)
+                        lo, hi, target = lo - off, hi - off, q + d - off
                         raise MotionRejected(
-                            f"expected {m.axis} to stay within {lo:.6g}..{hi:.6g}, found a target of {q + d:.6g}", m.axis,
-                            limits=(lo, hi), target=q + d)
+                            f"expected {m.axis} to stay within {lo:.6g}..{hi:.6g}, found a target of {target:.6g}", m.axis,
+                            limits=(lo, hi), target=target)
             targets[m.axis] = d
             if m.guard is not None:
                 guards.append(m.guard)
@@ -416,7 +504,7 @@ class KinematicBackend(ManipulatorViews):
         self._world = world
         self._forces = forces
         displacements = {axis: float(q[axis] - q0[axis]) for axis in _HAND_AXES if q[axis] != q0[axis]}
-        duration = self._duration(displacements) + (STALL_TIME if termination is Termination.TIME else 0.0)
+        duration = self._duration(displacements) + (self._options.stall_time if termination is Termination.TIME else 0.0)
         names = tuple(sorted({c.other.owner for c in contacts} - {"HAND"}))
         return MotionResult(termination, displacements, forces, duration, names)
 
@@ -483,7 +571,7 @@ class KinematicBackend(ManipulatorViews):
         """Move the hand along axis ``c`` in the direction of ``f`` until it touches
         (at most to the limit); (the signed distance moved, whether it touches)."""
         axis = "XYZ"[c]
-        lo, hi = self._limits[axis]
+        lo, hi = self._true_limits(axis)
         room = (hi - origin[c]) if f > 0 else (origin[c] - lo)
         if room <= 0.0:
             return 0.0, False
@@ -505,7 +593,7 @@ class KinematicBackend(ManipulatorViews):
             if a[c] == 0.0:
                 continue
             axis = "XYZ"[c]
-            lo, hi = self._limits[axis]
+            lo, hi = self._true_limits(axis)
             pos = q0[axis] + moved[c]
             room = (hi - pos) / a[c] if a[c] > 0 else (lo - pos) / a[c]
             step = min(step, max(room, 0.0))
@@ -516,7 +604,7 @@ class KinematicBackend(ManipulatorViews):
         walls = []
         for c in compliant:
             axis = "XYZ"[c]
-            lo, hi = self._limits[axis]
+            lo, hi = self._true_limits(axis)
             pos = q0[axis] + moved[c]
             n = np.zeros(3)
             if pos >= hi - LENGTH_EPS:
@@ -574,15 +662,18 @@ class KinematicBackend(ManipulatorViews):
             base = replace(base, vg=0.0)
         world = self._world
         V, J = 0, 1
-        centre = np.array(world.vise.grip_frame().translation, dtype=float)
+        # The vise's axes where the start's error put it (its y, through its grip frame).
+        err = self._vise_error
+        centre = np.array(err.apply(np.array(world.vise.grip_frame().translation, dtype=float)), dtype=float)
+        along = np.array(err.rotation, dtype=float) @ np.array([0.0, d, 0.0])
         if axis == "VRY":
             groups = {"VISE:FIXED-JAW": V, "VISE:MOVING-JAW": V}
             for n in world.carried_by("VISE"):
                 groups[n] = V
-            motions = {V: GroupMotion(np.zeros(3), np.array([0.0, d, 0.0]), centre)}
+            motions = {V: GroupMotion(np.zeros(3), along, centre)}
         else:
             groups = {"VISE:MOVING-JAW": J}
-            motions = {J: GroupMotion(np.array([0.0, d, 0.0]), np.zeros(3), centre)}
+            motions = {J: GroupMotion(along, np.zeros(3), centre)}
         items = self._scene_items(groups)
         if axis == "VRY":  # what the jaws turn does not meet the base they turn above
             items = [i for i in items if not (i.owner == "VISE" and i.label == "BASE")]
@@ -636,7 +727,7 @@ class KinematicBackend(ManipulatorViews):
         self._q[axis] = self._q[axis] + moved
         world = self._world
         if axis == "VRY":
-            delta = self._vise_pose() @ old_pose.inverse()
+            delta = err @ self._vise_pose() @ old_pose.inverse() @ err.inverse()
             for name, p in world.parts.items():
                 if p.holder == "VISE":
                     world = world.moved(name, delta @ p.pose)
@@ -649,7 +740,7 @@ class KinematicBackend(ManipulatorViews):
         self._world = self._with_vise(world)
         self._forces = forces
         displacements = {axis: moved} if moved else {}
-        duration = self._duration(displacements) + (STALL_TIME if termination is Termination.TIME else 0.0)
+        duration = self._duration(displacements) + (self._options.stall_time if termination is Termination.TIME else 0.0)
         names = tuple(sorted({k.other.owner for k in contacts} - {"VISE"}))
         return MotionResult(termination, displacements, forces, duration, names)
 

@@ -47,8 +47,8 @@ axes, torques about the hand's origin between the fingertips):
   body, so the hand's contacts and what it holds, its inertia included) less
   the weight of the hand and of what it holds (a tared, payload-compensated
   sensor: see "What the reading subtracts" below), plus a bias
-  sampled once per run uniformly within :data:`SENSOR_BIAS_FORCE` /
-  :data:`SENSOR_BIAS_TORQUE` and Gaussian noise of :data:`SENSOR_NOISE_FORCE` /
+  drawn with the start (:mod:`lama.sim.start`) uniformly within :data:`~lama.sim.start.SENSOR_BIAS_FORCE` /
+  :data:`~lama.sim.start.SENSOR_BIAS_TORQUE` and Gaussian noise of :data:`SENSOR_NOISE_FORCE` /
   :data:`SENSOR_NOISE_TORQUE` on every tick (MuJoCo's sensors are noiseless);
 - GFORCE: the grip servo's squeeze (positive pressing); VGFORCE likewise for
   the vise; VRYFORCE: the vise servo's torque.  Noise of :data:`SENSOR_NOISE_GRIP`.
