@@ -65,6 +65,7 @@ from lama.geometry.frame import Frame
 from lama.tolerances import FORCE_EQ_TOL
 
 if TYPE_CHECKING:  # the world is a value the backends are built from
+    from lama.sim.start import StartState
     from lama.spatial.world import World
 
 # FORCE_EQ_TOL (the ``=`` of force tests) lives in lama.tolerances; re-exported here.
@@ -400,6 +401,23 @@ class ManipulatorBackend(Protocol):
 
     def execute(self, command: MotionCommand) -> MotionResult:
         """Make one motion; raise :class:`MotionRejected` before moving if it cannot."""
+
+    @property
+    def start(self) -> "StartState":
+        """The :class:`lama.sim.start.StartState` the backend was built from
+        (every backend's constructor is ``Backend(start, options=None)``)."""
+
+    @property
+    def world(self) -> World:
+        """The world now: every part where the run has put it (true poses)."""
+
+    @property
+    def penetration(self) -> PenetrationReport:
+        """The deepest interpenetration of every pair of solids so far."""
+
+    @property
+    def peak_forces(self) -> Forces:
+        """The largest magnitude of every reading since the start."""
 
 
 #: The hand's start when nothing is given and the default reach of z above the

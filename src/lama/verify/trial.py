@@ -192,19 +192,6 @@ class TrialResult:
         return "\n".join(lines)
 
 
-def _peak(trace: tuple[MotionRecord, ...], backend) -> Forces:
-    """The largest magnitude of every reading: the backend's own running peak
-    where it keeps one (every control tick), else each motion's final reading."""
-    peak = getattr(backend, "peak_forces", None)
-    if isinstance(peak, Forces):
-        return peak
-    values = {k: 0.0 for k in Forces.__slots__}
-    for rec in trace:
-        for k in values:
-            values[k] = max(values[k], abs(getattr(rec.result.forces, k)))
-    return Forces(**values)
-
-
 def run_trial(trial: Trial, on_motion: Callable[[MotionRecord], None] | None = None) -> TrialResult:
     """Draw ``trial``'s start, run its program and judge it (the module notes)."""
     for goal in trial.goals:  # a goal naming what the cell lacks is refused before anything runs
@@ -234,7 +221,7 @@ def run_trial(trial: Trial, on_motion: Callable[[MotionRecord], None] | None = N
                        f"beyond the trial's bound of {length_from_si(trial.max_penetration, trial.unit):.3g} {u}")
     wall = time.perf_counter() - began
     return TrialResult(trial.backend, trial.seed, outcome, message, span, verdicts, penetration,
-                       _peak(tuple(trace), backend), float(simulated), wall, tuple(trace), start, final)
+                       backend.peak_forces, float(simulated), wall, tuple(trace), start, final)
 
 
 __all__ = ["Goal", "GoalVerdict", "Outcome", "Trial", "TrialResult", "run_trial"]
