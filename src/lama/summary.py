@@ -12,6 +12,7 @@ from lama.geometry.decompose import decompose
 from lama.geometry.mesh import true_volume
 from lama.geometry.parts import Part
 from lama.read.model import Model
+from lama.tolerances import PRINT_ZERO
 from lama.units import UNIT_ABBREVIATION, length_from_si, volume_from_si
 
 
@@ -101,7 +102,7 @@ def _solved(report: dict | None, unit: str) -> dict | None:
 
 
 def _fmt(x: float) -> str:
-    return f"{x + 0.0:.6g}" if abs(x) > 1e-12 else "0"
+    return f"{x + 0.0:.6g}" if abs(x) > PRINT_ZERO else "0"
 
 
 def format_summary(summary: dict) -> str:

@@ -84,6 +84,15 @@ REGION_EDGE_EPS = 1e-15
 #: overlap keeps the points on the edge.
 CLIP_EDGE_EPS = 1e-15
 
+#: A fraction of a motion (0 to 1, the kinematic backend's progress along it)
+#: within this of 1 is the whole motion: the rounding of summing its steps.
+ROUNDING_FRACTION = 1e-12
+
+#: A number ``lama summary`` prints (a length or a volume in the file's unit, a
+#: mass, a density, an angle in degrees) whose magnitude is below this prints
+#: as 0: what placing and converting leave of a zero, not a value.
+PRINT_ZERO = 1e-12
+
 #: A floor under a denominator that may be zero (a segment of no length, a box
 #: of no volume as a sampling weight, a grasp set of no extent): not a
 #: tolerance, it decides no comparison, it only keeps a quotient finite.
@@ -129,6 +138,29 @@ REFF_AXIS_EPS = 1e-6
 #: fraction of the relative speed is sliding, not approaching (coal's normals at
 #: touching contacts are good to about 1e-6).
 SLOPE_EPS = 1e-5
+
+#: Kinematic backend: the size of a motion (metres: its travel, its change of
+#: opening, its turn times the turning pieces' reach) of which SLOPE_EPS is a
+#: fraction is at least this, so a motion of no size still tells an approaching
+#: contact from a sliding one by a threshold above zero.
+MOTION_SCALE_FLOOR = 1e-12
+
+#: Kinematic backend: a pressing motion seeks contact again after every
+#: PRESS_SEGMENT_RESOLUTIONS resolutions of its travel, but after no less than
+#: this fraction of the motion: a long motion seeks at most a million times.
+PRESS_SEGMENT_FLOOR = 1e-6
+
+#: Kinematic backend, compliance: a touching contact is not closing when the
+#: hand's velocity into it is no more than this times the velocity's size (or
+#: this, for a velocity under 1); a velocity solves the contacts' equations
+#: when its residual is within the same.
+COMPLIANCE_EPS = 1e-9
+
+#: Kinematic backend, stop force: besides each level at which a test or a push
+#: trips, the force just past it is tried -- this much more, relative and
+#: absolute (newtons) -- so a strict test (``>``) trips there and not one
+#: rounding later.
+STOP_FORCE_NUDGE = 1e-12
 
 #: Kinematic backend: rotation contacts are located to within this fraction of
 #: the manipulator's RESOLUTION (the step of conservative advancement).

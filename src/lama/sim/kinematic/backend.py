@@ -48,7 +48,15 @@ from lama.sim.protocol import (
 from lama.sim.start import HAND_TRANSLATIONS, StartState
 from lama.spatial.intersection import Solid
 from lama.spatial.world import Placed, World
-from lama.tolerances import LENGTH_EPS, OVERLAP_EPS, PROBE_FRACTION, SLOPE_EPS
+from lama.tolerances import (
+    LENGTH_EPS,
+    MOTION_SCALE_FLOOR,
+    OVERLAP_EPS,
+    PRESS_SEGMENT_FLOOR,
+    PROBE_FRACTION,
+    ROUNDING_FRACTION,
+    SLOPE_EPS,
+)
 from lama.units import INCH
 
 #: Seconds without perceptible motion after which a stalled motion is aborted
@@ -419,17 +427,17 @@ class KinematicBackend(ManipulatorViews):
 
         set_motions()
         travel = float(np.linalg.norm(u))
-        scale = max(travel, abs(dg), abs(w[2]) * self._reach_radius(items, H), 1e-12)
+        scale = max(travel, abs(dg), abs(w[2]) * self._reach_radius(items, H), MOTION_SCALE_FLOOR)
         segment = 1.0
         if pressing and travel > 0:
-            segment = max(PRESS_SEGMENT_RESOLUTIONS * self._manipulator.resolution / travel, 1e-6)
+            segment = max(PRESS_SEGMENT_RESOLUTIONS * self._manipulator.resolution / travel, PRESS_SEGMENT_FLOOR)
         pushed: dict[str, int] = {}
         engaged: dict[int, bool] = {}
         s = 0.0
         blocked = False
         events = 0
         contacts: list[Contact] = []
-        while s < 1.0 - 1e-12:
+        while s < 1.0 - ROUNDING_FRACTION:
             if pressing:
                 for c, f in pressing.items():
                     step, touching = self._seek(scene, origin + moved, c, f)
@@ -446,7 +454,7 @@ class KinematicBackend(ManipulatorViews):
             moved += (u + state["a"]) * step
             s += step
             set_motions()  # rotation centres follow the hand
-            if s >= 1.0 - 1e-12:
+            if s >= 1.0 - ROUNDING_FRACTION:
                 break
             if hit > chunk and not limited:
                 continue  # a pressing segment ended; seek again
@@ -678,17 +686,17 @@ class KinematicBackend(ManipulatorViews):
         if axis == "VRY":  # what the jaws turn does not meet the base they turn above
             items = [i for i in items if not (i.owner == "VISE" and i.label == "BASE")]
         scene = Scene(items, motions, self._probe(), axis == "VRY")
-        scale = abs(d) * (self._reach_radius(items, V) if axis == "VRY" else 1.0) or 1e-12
+        scale = abs(d) * (self._reach_radius(items, V) if axis == "VRY" else 1.0) or MOTION_SCALE_FLOOR
         pushed: dict[str, int] = {}
         s = 0.0
         blocked = False
         events = 0
-        while s < 1.0 - 1e-12:
+        while s < 1.0 - ROUNDING_FRACTION:
             hit, _pairs = first_contact(scene, 1.0 - s)
             step = min(hit, 1.0 - s)
             scene.advance(step)
             s += step
-            if s >= 1.0 - 1e-12:
+            if s >= 1.0 - ROUNDING_FRACTION:
                 break
             contacts = scene.contacts(scene.pairs(0.0))
             closing = [k for k in contacts if scene.approach(k) > SLOPE_EPS * scale]

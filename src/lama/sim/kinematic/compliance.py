@@ -17,6 +17,7 @@ from typing import Mapping
 import numpy as np
 
 from lama.sim.protocol import FORCE_EQ_TOL, FORCE_FIELDS, Condition, Forces, thresholds
+from lama.tolerances import COMPLIANCE_EPS, DIRECTION_EPS, STOP_FORCE_NUDGE
 
 #: The servo's largest force (newtons) or torque (newton-metres): a stalled
 #: motion whose tests never trip ends by TIME at this reading.
@@ -26,10 +27,10 @@ MAX_FORCE = 50.0
 def compliant_velocity(u: np.ndarray, axes: list[int], walls: list[np.ndarray]) -> np.ndarray | None:
     """The least velocity ``a`` over ``axes`` with ``(u + a) . n >= 0`` for every wall
     normal ``n`` (pointing toward the hand), or None when there is none."""
-    tol = 1e-9 * max(1.0, float(np.linalg.norm(u)))
+    tol = COMPLIANCE_EPS * max(1.0, float(np.linalg.norm(u)))
     normals: list[np.ndarray] = []
     for n in walls:
-        if not any(float(n @ m) > 1.0 - 1e-9 for m in normals):
+        if not any(float(n @ m) > 1.0 - DIRECTION_EPS for m in normals):
             normals.append(n)
     if all(float((u) @ n) >= -tol for n in normals):
         return np.zeros(3)
@@ -94,7 +95,7 @@ def stop_force(
                 lam = (target - b) / c
                 if 0.0 <= lam <= MAX_FORCE:
                     candidates.add(lam)
-                    candidates.add(min(MAX_FORCE, lam * (1.0 + 1e-12) + 1e-12))
+                    candidates.add(min(MAX_FORCE, lam * (1.0 + STOP_FORCE_NUDGE) + STOP_FORCE_NUDGE))
     for lam in sorted(candidates):
         f = _readings(base, coeffs, lam)
         if stops(f):
