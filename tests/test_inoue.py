@@ -33,6 +33,10 @@ def run(program, seed):
     return r.returncode, json.loads(r.stdout)
 
 
+def model_unit():
+    return load_world(str(CELL))[0].unit
+
+
 def library(program, seed):
     model, world, _ = load_world(str(CELL))
     goal = Goal(read_relation(parse(GOAL, "<goal>")[0], model.unit), GOAL)
@@ -61,7 +65,7 @@ def test_lama_run_and_the_library_agree_on_the_same_seed(seed):
     assert (code == 0) == r.assembled and r.outcome.value == doc["outcome"]
     assert r.penetration_between_parts == doc["penetration_between_parts_m"]
     assert r.penetration.deepest == doc["penetration_m"]
-    assert r.start.to_dict() == doc["start"]
+    assert r.start.to_dict(model_unit()) == doc["start"]
 
 
 def test_position_only_does_not_assemble():

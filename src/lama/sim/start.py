@@ -56,6 +56,7 @@ from lama.geometry.frame import Frame, rot_x, rot_y, rot_z
 from lama.sim.protocol import axis_limits, default_start
 from lama.spatial.world import World
 from lama.tolerances import LENGTH_EPS
+from lama.units import UNIT_ABBREVIATION, length_from_si
 
 #: The wrist sensor's bias bounds (uniform within +-, drawn once a trial):
 #: newtons on each force, newton-metres on each torque.
@@ -125,17 +126,26 @@ class StartState:
             g = np.random.default_rng(self.seed)
         return g
 
-    def to_dict(self) -> dict:
-        """The draws as plain numbers (metres, radians, newtons), for reports."""
+    def to_dict(self, unit: str = "M") -> dict:
+        """The draws as plain numbers for reports: lengths in ``unit`` (a file
+        unit, :data:`lama.units.FILE_UNITS`), forces in N, torques in N times
+        ``unit``; a part's rotation error as a matrix."""
+        k = length_from_si(1.0, unit)
+
+        def lengths(v) -> list[float]:
+            return [float(x) * k for x in v]
+
+        bias = [float(x) for x in self.sensor_bias]
         return {
             "seed": self.seed,
-            "hand_error_m": list(self.hand_error),
-            "sensor_bias": list(self.sensor_bias),
-            "parts": {n: {"displacement_m": [float(v) for v in self.world.parts[n].pose.translation
-                                             - self.nominal.parts[n].pose.translation],
+            "unit": UNIT_ABBREVIATION[unit],
+            "hand_error": lengths(self.hand_error),
+            "sensor_bias": {"force": bias[:3], "torque": [t * k for t in bias[3:]]},
+            "parts": {n: {"displacement": lengths(self.world.parts[n].pose.translation
+                                                  - self.nominal.parts[n].pose.translation),
                           "rotation": [[float(v) for v in row] for row in e.rotation]}
                       for n, e in self.part_errors.items()},
-            "vise_error_m": [float(v) for v in self.vise_error.translation],
+            "vise_error": lengths(self.vise_error.translation),
         }
 
 
