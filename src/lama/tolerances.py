@@ -37,10 +37,6 @@ CYLINDER_SAGITTA = 1e-6
 #: primitives (Richardson extrapolation of this and twice this many sides).
 TRUE_VOLUME_SIDES = 256
 
-#: Relative agreement expected between two exact computations of one volume
-#: (a CSG mesh in double precision and the analytic inclusion-exclusion value).
-VOLUME_REL_EPS = 1e-9
-
 # --- rounding and degenerate cases ----------------------------------------------
 # What double precision leaves behind, kept apart from the tolerances LAMA
 # decides with (LENGTH_EPS, DIRECTION_EPS, OVERLAP_EPS): these only tell a value

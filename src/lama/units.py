@@ -55,11 +55,6 @@ WRAPPERS: dict[str, tuple[Dimension, float]] = {
 UNIT_ABBREVIATION = {"INCH": "in", "MM": "mm", "M": "m"}
 
 
-def length_to_si(value: float, unit: str) -> float:
-    """``value`` in ``unit`` (a key of :data:`LENGTH_UNITS`) as metres."""
-    return value * LENGTH_UNITS[unit]
-
-
 def length_from_si(value: float, unit: str) -> float:
     """``value`` metres in ``unit``."""
     return value / LENGTH_UNITS[unit]

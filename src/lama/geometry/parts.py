@@ -22,7 +22,7 @@ import numpy as np
 from lama.errors import LamaModelError
 from lama.geometry.convex import ConvexPolyhedron, csg_volume
 from lama.geometry.frame import Frame
-from lama.geometry.primitives import Center, Cylinder, Feature, Primitive
+from lama.geometry.primitives import Cylinder, Feature, Primitive
 from lama.tolerances import CLIP_EPS
 
 #: Materials and their densities, kg/m^3 (LANGUAGE.md 3).
@@ -290,7 +290,3 @@ def resolve(part: Part, names: tuple[str, ...]) -> Resolved:
             + "; ".join(avail)
         )
     return Resolved(part, tuple(path), obj, sub, feature, frame)
-
-
-def center_feature(frame: Frame) -> Center:
-    return Center("CENTER", frame)

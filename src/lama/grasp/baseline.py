@@ -92,9 +92,6 @@ class BaselineResult:
     queries: int
     tests: int
 
-    def legal_count(self) -> int:
-        return int(sum(s.legal.sum() for s in self.sets))
-
     def sample_count(self) -> int:
         return int(sum(len(s.points) for s in self.sets))
 

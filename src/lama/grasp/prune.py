@@ -264,10 +264,6 @@ class Pruned:
         """The solids (or REACH / MAX-OPENING) named by the rulings, sorted."""
         return tuple(sorted({r.obstacle for r in self.rulings}))
 
-    def primitives(self) -> tuple[tuple[str, str], ...]:
-        """(solid, primitive) pairs named by the rulings, sorted."""
-        return tuple(sorted({(r.obstacle, r.primitive) for r in self.rulings}))
-
 
 class GraspScene:
     """One state of the cell as the pruning sees it: every solid behind one
@@ -1021,11 +1017,6 @@ def prune(
     return Pruned(gset.with_ranges(legal), stage, before, finger_legal, wrist_legal, tuple(rulings), queries, tests)
 
 
-def prune_all(gsets: Sequence[GraspSet], scene: GraspScene, **kwargs) -> tuple[Pruned, ...]:
-    """:func:`prune` of each grasp set in one scene."""
-    return tuple(prune(g, scene, **kwargs) for g in gsets)
-
-
 def not_accessible(gset: GraspSet, reason: str, stage: str = "INITIAL") -> Pruned:
     """A grasp set the manipulator cannot reach at all (IV.5), as a pruned value
     whose whole range is ruled out with the reason."""
@@ -1060,7 +1051,6 @@ __all__ = [
     "opening_for",
     "pose_uncertainty",
     "prune",
-    "prune_all",
     "reach_set",
     "rule",
     "swept_volumes",

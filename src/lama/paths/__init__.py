@@ -55,7 +55,6 @@ from lama.paths.segment import (
     check_pose,
     check_segment,
     pose_blocker,
-    pose_is_clear,
     segment_blocker,
     segment_is_clear,
 )
@@ -101,7 +100,6 @@ __all__ = [
     "plan_pick_and_place",
     "plan_transfer",
     "pose_blocker",
-    "pose_is_clear",
     "query_box",
     "query_turn",
     "rise_above",

@@ -43,7 +43,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from lama.errors import LamaModelError
-from lama.geometry.frame import Frame
 from lama.grasp import GraspChoice, GraspOptions, NoLegalGrasp, Operation, OperationGrasps, choose, legal_grasps
 from lama.paths.errors import PathPlanningError
 from lama.paths.grip import Grip
@@ -294,11 +293,6 @@ def held_grip(world: World, part: str) -> Grip:
     return Grip(part, placed.pose.inverse() @ hand.frame(), opening)
 
 
-def part_pose_after(grip: Grip, hand: HandPose) -> Frame:
-    """The part's pose with the hand at ``hand`` (the inverse of :meth:`Grip.hand_pose`)."""
-    return hand.frame() @ grip.hand_in_part.inverse()
-
-
 __all__ = ["LegPlan", "NoPickAndPlace", "PartPoseInCollision", "PickAndPlace", "Rejected", "check_poses", "grip_of",
-           "hand_start", "held_grip", "part_pose_after", "plan_approach", "plan_leg", "plan_pick_and_place",
+           "hand_start", "held_grip", "plan_approach", "plan_leg", "plan_pick_and_place",
            "plan_transfer"]

@@ -279,19 +279,6 @@ class PathScene:
         m = self._movers[index]
         return m.at(pose.frame() @ m.pose)
 
-    def movers_at(self, pose: HandPose) -> tuple[Solid, ...]:
-        """The hand and its load in the world with the hand at ``pose``."""
-        return tuple(self.mover_at(i, pose) for i in range(len(self._movers)))
-
-    def world_at(self, pose: HandPose) -> World:
-        """The world with the hand moved to ``pose`` and its load with it."""
-        delta = pose.frame() @ self._hand_pose.frame().inverse()
-        world = self._world
-        for name in world.carried_by(HAND):
-            if world.parts[name].holder == HAND:
-                world = world.moved(name, delta @ world.parts[name].pose)
-        return world
-
     def __repr__(self) -> str:
         return (f"PathScene(movers={[m.name for m in self._movers]}, {len(self._obstacles)} obstacles, "
                 f"{len(self._mover_pieces)} moving pieces)")

@@ -367,10 +367,6 @@ def segment_blocker(scene: PathScene, start: HandPose, end: HandPose) -> str | N
     return scene.obstacle_pieces[hits[0].j].solid if hits else None
 
 
-def pose_is_clear(scene: PathScene, pose: HandPose) -> bool:
-    return pose_blocker(scene, pose) is None
-
-
 def segment_is_clear(scene: PathScene, start: HandPose, end: HandPose) -> bool:
     return segment_blocker(scene, start, end) is None
 
@@ -402,7 +398,6 @@ __all__ = [
     "check_pose",
     "check_segment",
     "pose_blocker",
-    "pose_is_clear",
     "segment_blocker",
     "segment_is_clear",
 ]

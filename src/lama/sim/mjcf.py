@@ -188,9 +188,6 @@ VG_SQUEEZE_LIMIT = 200.0
 SERVO_DAMPRATIO = 1.0
 
 
-HAND_AXES = ("X", "Y", "Z", "R", "G")
-VISE_AXES = ("VRY", "VG")
-
 BODY_CARRIAGE = "HAND:CARRIAGE"
 BODY_HAND = "HAND"
 FINGERS = ("HAND:FINGER-1", "HAND:FINGER-2")
@@ -259,10 +256,6 @@ def _quat(rotation: np.ndarray) -> np.ndarray:
         q = [(r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s]
     q = np.array(q)
     return q / np.linalg.norm(q)
-
-
-def frame_quat(frame: Frame) -> np.ndarray:
-    return _quat(frame.rotation)
 
 
 def _pose_attrs(el: ET.Element, frame: Frame) -> None:

@@ -144,9 +144,6 @@ class Forces:
                    abs(self.g), abs(self.vrx), abs(self.vry), abs(self.vrz), abs(self.vg))
 
 
-ZERO_FORCES = Forces()
-
-
 # --- force conditions, resolved to numbers ----------------------------------------------
 
 
@@ -494,7 +491,6 @@ __all__ = [
     "NoneOf",
     "PenetrationReport",
     "Termination",
-    "ZERO_FORCES",
     "DEFAULT_REACH_Z",
     "DEFAULT_START_HEIGHT",
     "ManipulatorViews",

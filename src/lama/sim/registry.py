@@ -57,16 +57,6 @@ def _entry(name: str) -> BackendEntry:
     return BACKENDS[name]
 
 
-def backend_class(name: str) -> type:
-    """The class of backend ``name``."""
-    return _entry(name).load("backend")
-
-
-def options_class(name: str) -> type:
-    """The options' class of backend ``name``."""
-    return _entry(name).load("options")
-
-
 def build_backend(name: str, start: StartState, options=None) -> ManipulatorBackend:
     """Backend ``name`` at ``start`` (``options``: its options value, None: its defaults)."""
     entry = _entry(name)
@@ -84,5 +74,4 @@ def backend_at(name: str, world: World, seed: int = 0, start: Mapping[str, float
     return build_backend(name, draw_start(world, seed, sampling, start), options)
 
 
-__all__ = ["BACKENDS", "BackendEntry", "backend_at", "backend_class", "backend_names", "build_backend",
-           "options_class"]
+__all__ = ["BACKENDS", "BackendEntry", "backend_at", "backend_names", "build_backend"]

@@ -119,7 +119,6 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         self._rng = start.noise_generator()
         self._seed = start.seed
         world = start.nominal
-        self._nominal = world
         m = world.manipulator
         self._manipulator = m
         self._axes = little_robot_axes(m)
@@ -169,10 +168,8 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         self._sensor_f = md.sensor_adr[md.sensor(mjcf.SENSOR_FORCE).id]
         self._sensor_t = md.sensor_adr[md.sensor(mjcf.SENSOR_TORQUE).id]
         self._geom_owner = [mjcf.owner_of(md.geom(i).name) for i in range(md.ngeom)]
-        self._geom_name = [md.geom(i).name for i in range(md.ngeom)]
         self._finger_geoms = {md.geom(n).id for n in mjcf.FINGERS}
         self._jaw_geoms = {md.geom(n).id for n in mjcf.JAWS} if self._has_vise else set()
-        self._hand_geoms = {md.geom(n).id for n in (mjcf.GEOM_WRIST,) + mjcf.FINGERS}
         self._grasp_eq = {n: md.equality(mjcf.grasp_weld(n)).id for n in self._world0.parts}
         self._clamp_eq = {n: md.equality(mjcf.clamp_weld(n)).id for n in self._world0.parts} if self._has_vise else {}
         self._part_geoms = {n: [i for i in range(md.ngeom) if self._geom_owner[i] == n] for n in self._world0.parts}
@@ -306,17 +303,13 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
 
     @property
     def penetration(self) -> PenetrationReport:
-        """The deepest geometric penetration of each pair since the start or the last reset."""
+        """The deepest geometric penetration of each pair since the start."""
         return self._meter.report()
 
     @property
     def trace(self) -> tuple[TickSample, ...]:
         """The last motion tick by tick (empty unless :attr:`PhysicsOptions.record`)."""
         return tuple(self._trace)
-
-    def reset_penetration(self) -> None:
-        """Forget the penetrations measured so far."""
-        self._meter.reset()
 
     def part_pose(self, name: str) -> Frame:
         """A part's true pose now."""
