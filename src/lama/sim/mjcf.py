@@ -65,7 +65,6 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
@@ -270,29 +269,8 @@ def _grip_geom(el: ET.Element) -> None:
     el.set("condim", str(GRIP_CONDIM))
 
 
-@dataclass(frozen=True)
-class ModelInfo:
-    """What :func:`model_xml` put in the model, for the backend: the movable parts,
-    the obstacles, and the start the joints' reference values hold."""
-
-    parts: tuple[str, ...]
-    obstacles: tuple[str, ...]
-    pieces: Mapping[str, int]
-    start: Mapping[str, float]
-    has_vise: bool
-
-
 def model_xml(world: World, start: Mapping[str, float] | None = None) -> str:
     """The MJCF of ``world`` with the axes at ``start`` (default :func:`default_start`)."""
-    return _build(world, start)[0]
-
-
-def model_info(world: World, start: Mapping[str, float] | None = None) -> ModelInfo:
-    """What :func:`model_xml` puts in the model (without writing it)."""
-    return _build(world, start)[1]
-
-
-def _build(world: World, start: Mapping[str, float] | None) -> tuple[str, ModelInfo]:
     q = default_start(world)
     for k, v in dict(start or {}).items():
         key = "R" if k == "RZ" else k
@@ -327,22 +305,17 @@ def _build(world: World, start: Mapping[str, float] | None) -> tuple[str, ModelI
     ET.SubElement(worldbody, "geom", name=GEOM_TABLE, type="box", size=_v((t.x / 2, t.y / 2, t.thickness / 2)),
                   pos=_v((0.0, 0.0, -t.thickness / 2)), friction=_v(TABLE_FRICTION))
 
-    pieces: dict[str, int] = {}
-
     def meshes(owner: str, part) -> list[str]:
         names = []
         for k, pc in enumerate(decompose(part).pieces):
             name = piece_name(owner, k)
             ET.SubElement(asset, "mesh", name=name, vertex=_v(pc.polyhedron.vertices), inertia="exact")
             names.append(name)
-        pieces[owner] = len(names)
         return names
 
-    obstacles = []
     for name, placed in world.fixtures.items():
         if name in ("TABLE", "VISE"):
             continue
-        obstacles.append(name)
         body = ET.SubElement(worldbody, "body", name=name)
         _pose_attrs(body, placed.pose)
         for mesh in meshes(name, placed.part):
@@ -370,8 +343,7 @@ def _build(world: World, start: Mapping[str, float] | None) -> tuple[str, ModelI
             ET.SubElement(equality, "weld", name=clamp_weld(name), body1=name, body2=BODY_VISE, active="false",
                           solref=_v(WELD_SOLREF), solimp=_v(WELD_SOLIMP))
     ET.indent(root)
-    info = ModelInfo(tuple(world.parts), tuple(obstacles), pieces, dict(q), has_vise)
-    return ET.tostring(root, encoding="unicode"), info
+    return ET.tostring(root, encoding="unicode")
 
 
 def _servo(actuator: ET.Element, name: str, joint: str, kp: float, limit: float) -> None:
@@ -474,13 +446,11 @@ __all__ = [
     "GRIP_SOLIMP",
     "IMPRATIO",
     "INTEGRATOR",
-    "ModelInfo",
     "PART_FRICTION",
     "SOLVER_ITERATIONS",
     "TIMESTEP",
     "axis_limits",
     "default_start",
-    "model_info",
     "model_xml",
     "owner_of",
     "piece_name",
