@@ -274,11 +274,6 @@ class PathScene:
         placed = self._world.placed(name)
         return float(placed.uncertainty.position)
 
-    def mover_at(self, index: int, pose: HandPose) -> Solid:
-        """Mover ``index`` (0 the hand) in the world with the hand at ``pose``."""
-        m = self._movers[index]
-        return m.at(pose.frame() @ m.pose)
-
     def __repr__(self) -> str:
         return (f"PathScene(movers={[m.name for m in self._movers]}, {len(self._obstacles)} obstacles, "
                 f"{len(self._mover_pieces)} moving pieces)")
