@@ -46,23 +46,16 @@ from tests.geometry.test_convex_clip_equivalence import (  # noqa: E402  (the re
     reference_clip,
     reference_intersect,
 )
+from tests._shared import random_rotation  # noqa: E402
 from tests.grasp._helpers import ROD_INSERTION  # noqa: E402
 
-def rotation(rng) -> np.ndarray:
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    q = q * np.sign(np.diag(r))
-    if np.linalg.det(q) < 0:
-        q[:, 0] = -q[:, 0]
-    return q
-
-
 def box(rng, name, centre, size) -> Solid:
-    poly = Cuboid(*size).polyhedron.transformed(Frame(rotation(rng), centre))
+    poly = Cuboid(*size).polyhedron.transformed(Frame(random_rotation(rng), centre))
     return Solid.from_polyhedra(name, [(name, poly)])
 
 
 def convex(rng, name, centre) -> Solid:
-    poly = Cuboid(*rng.uniform(0.5, 1.0, 3)).polyhedron.transformed(Frame(rotation(rng), centre))
+    poly = Cuboid(*rng.uniform(0.5, 1.0, 3)).polyhedron.transformed(Frame(random_rotation(rng), centre))
     for _ in range(3):
         n = rng.normal(size=3)
         n /= np.linalg.norm(n)
@@ -200,8 +193,8 @@ def fine_cylinder_pairs(rng, n=12) -> list[tuple[ConvexPolyhedron, ConvexPolyhed
     out = []
     while len(out) < n:
         r = rng.uniform(0.003, 0.0127, 2)  # 1/8 to 1/2 in: 128 to 256 sides
-        a = Cylinder(r[0], 0.05).fine_polyhedron().transformed(Frame(rotation(rng), np.zeros(3)))
-        b = Cylinder(r[1], 0.05).fine_polyhedron().transformed(Frame(rotation(rng), rng.uniform(-0.005, 0.005, 3)))
+        a = Cylinder(r[0], 0.05).fine_polyhedron().transformed(Frame(random_rotation(rng), np.zeros(3)))
+        b = Cylinder(r[1], 0.05).fine_polyhedron().transformed(Frame(random_rotation(rng), rng.uniform(-0.005, 0.005, 3)))
         if not reference_intersect(a, b).is_empty:
             out.append((a, b))
     return out

@@ -7,15 +7,11 @@ from pathlib import Path
 
 import pytest
 
+from tests._shared import BLOCK_CELL
+
 ROOT = Path(__file__).resolve().parents[1]
 
-CELL = """(UNITS INCH)
-(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))
-(PART BLOCK BLOCK-BODY)
-(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001))
-(TABLE (X 24) (Y 24))
-(PLACE BLOCK (AT 0 0 0.4) (UNCERTAINTY (POSITION 0.01)))
-"""
+CELL = BLOCK_CELL
 
 DESCEND = """(UNITS INCH)
 (SETQ DETECT-CONTACT (NEWTON 1))

@@ -20,14 +20,7 @@ from lama.spatial.coal_adapter import (
 )
 from lama.spatial.swept import translation_hull
 from lama.tolerances import LENGTH_EPS, OVERLAP_EPS
-
-
-def rotation(rng) -> np.ndarray:
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    q = q * np.sign(np.diag(r))
-    if np.linalg.det(q) < 0:
-        q[:, 0] = -q[:, 0]
-    return q
+from tests._shared import random_rotation
 
 
 def distance(a, b, tb=None):
@@ -49,7 +42,7 @@ def test_the_reusable_prism_is_the_exact_translation_hull(poly):
         shape = prism_at(template, poly.vertices, poly.vertices + d)
         reference = translation_hull(poly, d)
         ref = coal_hull(reference.vertices)
-        tf = coal.Transform3s(rotation(rng), rng.normal(size=3) * 0.012)
+        tf = coal.Transform3s(random_rotation(rng), rng.normal(size=3) * 0.012)
         got, want = distance(shape, probe, tf), distance(ref, probe, tf)
         worst = max(worst, abs(got - want))
     assert worst < 1e-9
@@ -123,7 +116,7 @@ def test_a_distance_request_runs_to_the_given_tolerance():
 
 
 def test_placement_parts_round_trip():
-    r = rotation(np.random.default_rng(3))
+    r = random_rotation(np.random.default_rng(3))
     got_r, got_t = placement_parts(placement(r, (1.0, 2.0, 3.0)))
     assert np.allclose(got_r, r, atol=1e-15) and np.array_equal(got_t, [1.0, 2.0, 3.0])
     assert np.array_equal(placement_parts(placement())[0], np.eye(3))

@@ -24,6 +24,7 @@ from lama.spatial.intersection import (
 )
 from lama.tolerances import CYLINDER_SAGITTA, OVERLAP_EPS
 from lama.units import INCH
+from tests._shared import random_rotation
 
 
 # --- helpers ----------------------------------------------------------------------------
@@ -35,14 +36,6 @@ def box_poly(size, centre=(0.0, 0.0, 0.0), rotation=None) -> ConvexPolyhedron:
 
 def box_solid(name, size, centre=(0.0, 0.0, 0.0), rotation=None) -> Solid:
     return Solid.from_polyhedra(name, [(name + "-BOX", box_poly(size, centre, rotation))])
-
-
-def random_rotation(rng) -> np.ndarray:
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    q = q * np.sign(np.diag(r))
-    if np.linalg.det(q) < 0:
-        q[:, 0] = -q[:, 0]
-    return q
 
 
 def random_convex(rng, centre, size) -> ConvexPolyhedron:

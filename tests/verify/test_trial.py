@@ -20,17 +20,11 @@ from lama.sim.registry import BACKENDS, backend_names, build_backend
 from lama.sim.start import draw_start
 from lama.units import INCH
 from lama.verify.trial import Goal, Outcome, Trial, run_trial
-from tests._shared import world_from
+from tests._shared import BLOCK_CELL, world_from
 
 ROOT = Path(__file__).resolve().parents[2]
 
-CELL = """(UNITS INCH)
-(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))
-(PART BLOCK BLOCK-BODY)
-(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001))
-(TABLE (X 24) (Y 24))
-(PLACE BLOCK (AT 0 0 0.4) (UNCERTAINTY (POSITION 0.01)))
-"""
+CELL = BLOCK_CELL
 
 DESCEND = """(UNITS INCH)
 (SETQ DETECT-CONTACT (NEWTON 1))
