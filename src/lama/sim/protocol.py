@@ -65,7 +65,6 @@ from lama.geometry.frame import Frame
 from lama.tolerances import FORCE_EQ_TOL
 
 if TYPE_CHECKING:  # the world is a value the backends are built from
-    from lama.sim.start import StartState
     from lama.spatial.world import World
 
 # FORCE_EQ_TOL (the ``=`` of force tests) lives in lama.tolerances; re-exported here.
@@ -400,7 +399,7 @@ class ManipulatorBackend(Protocol):
         """Make one motion; raise :class:`MotionRejected` before moving if it cannot."""
 
     @property
-    def start(self) -> "StartState":
+    def start(self) -> object:
         """The :class:`lama.sim.start.StartState` the backend was built from
         (every backend's constructor is ``Backend(start, options=None)``)."""
 
