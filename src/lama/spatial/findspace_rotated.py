@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 
 from lama.spatial.boxes import Box
-from lama.tolerances import DIVISION_FLOOR, OVERLAP_EPS, REGION_EDGE_EPS, ROUNDING_AREA
+from lama.tolerances import DIVISION_FLOOR, OVERLAP_EPS, REGION_EDGE_EPS, ROUNDING_AREA, ROUNDING_LENGTH
 
 
 def convex_hull_2d(points: np.ndarray) -> np.ndarray:
@@ -41,27 +41,63 @@ def convex_hull_2d(points: np.ndarray) -> np.ndarray:
     if len(pts) <= 2:
         return pts
     pts = pts[np.lexsort((pts[:, 1], pts[:, 0]))]
+    xy = pts.tolist()  # Python floats: the same arithmetic, without numpy's per-element cost
 
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    def chain(ordered: list[list[float]]) -> list[list[float]]:
+        out: list[list[float]] = []
+        for p in ordered:
+            px, py = p
+            while len(out) >= 2:
+                (ox, oy), (ax, ay) = out[-2], out[-1]
+                if (ax - ox) * (py - oy) - (ay - oy) * (px - ox) > ROUNDING_AREA:
+                    break
+                out.pop()
+            out.append(p)
+        return out
 
-    lower: list[np.ndarray] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= ROUNDING_AREA:
-            lower.pop()
-        lower.append(p)
-    upper: list[np.ndarray] = []
-    for p in pts[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= ROUNDING_AREA:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
+    lower = chain(xy)
+    upper = chain(xy[::-1])
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
 
 
 def minkowski_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a (+) b`` of two convex polygons, as a convex polygon."""
-    sums = (a[:, None, :] + b[None, :, :]).reshape(-1, 2)
-    return convex_hull_2d(sums)
+    """``a (+) b`` of two convex polygons, as a convex polygon.
+
+    The hull of the sums ``a_i + b_j`` whose pairs can be vertices: walking both
+    polygons' edges in the order of their directions (the classic merge) visits
+    every vertex pair of the sum; the pairs next to each visited one are kept
+    as well, so that two nearly parallel edges merged in the wrong order by
+    rounding lose no vertex.  O(n + m) sums instead of n m.  Polygons of fewer
+    than three vertices, or not counter-clockwise, take every sum.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    n, m = len(a), len(b)
+    turn_a = _turning(a) if n >= 3 else None
+    turn_b = _turning(b) if m >= 3 else None
+    if turn_a is None or turn_b is None:
+        return convex_hull_2d((a[:, None, :] + b[None, :, :]).reshape(-1, 2))
+    (sa, angle_a), (sb, angle_b) = turn_a, turn_b
+    order = np.argsort(np.concatenate([angle_a, angle_b]), kind="stable")
+    step_a = np.concatenate([[0], np.cumsum(order < n)])
+    step_b = np.concatenate([[0], np.cumsum(order >= n)])
+    ia = np.concatenate([step_a, step_a, step_a, step_a + 1, step_a - 1])
+    jb = np.concatenate([step_b, step_b + 1, step_b - 1, step_b, step_b])
+    pairs = np.unique(np.column_stack([(sa + ia) % n, (sb + jb) % m]), axis=0)
+    return convex_hull_2d(a[pairs[:, 0]] + b[pairs[:, 1]])
+
+
+def _turning(poly: np.ndarray) -> tuple[int, np.ndarray] | None:
+    """The lowest vertex of a convex CCW polygon and its edges' directions from
+    there (radians, increasing in [0, 2 pi)); None when they do not increase."""
+    start = int(np.lexsort((poly[:, 0], poly[:, 1]))[0])
+    ring = np.roll(poly, -start, axis=0)
+    edge = np.roll(ring, -1, axis=0) - ring
+    angle = np.arctan2(edge[:, 1], edge[:, 0])
+    angle = np.where(angle < 0.0, angle + 2.0 * np.pi, angle)
+    if np.any(np.diff(angle) < 0.0):
+        return None
+    return start, angle
 
 
 def _inside_depth(poly: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -105,6 +141,11 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
         rhi = np.minimum(rhi, bounds.hi[:2])
     if np.any(rlo > rhi):
         return None
+    # Every legal point lies in the rectangle [rlo, rhi]: none is nearer p than
+    # the rectangle is (up to the rounding REGION_EDGE_EPS admits).
+    to_region = float(np.linalg.norm(p - np.clip(p, rlo, rhi))) - ROUNDING_LENGTH
+    if to_region > limit:
+        return None
     # Widen the search radius until the answer lies within it: only obstacles
     # whose grown bounds come within the radius can block or shape it.
     if not obstacles:
@@ -114,43 +155,75 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
     gaps = np.linalg.norm(np.maximum(np.maximum(lows - p, p - highs), 0.0), axis=1)
     reach = float(np.linalg.norm(thi - tlo))
     radius = min(limit, 2.0 * reach)
-    span = float(np.linalg.norm(region.hi[:2] - region.lo[:2]))
+    # Once the radius takes in the whole rectangle, every obstacle that can
+    # block or shape a legal point is grown.
+    far = float(np.linalg.norm(np.maximum(np.abs(p - rlo), np.abs(p - rhi))))
     grown: dict[int, np.ndarray] = {}
     while True:
         for i in np.nonzero(gaps <= radius)[0]:
             if i not in grown:
                 grown[i] = minkowski_sum(obstacles[i], -target)
+        last = radius >= limit or radius >= far
+        if to_region > radius and not last:
+            # No legal point lies within this radius: widen it at once.
+            radius = min(limit, 2.0 * radius)
+            continue
         fit = _nearest(p, rlo, rhi, [g for g in grown.values() if len(g) >= 3], radius)
         if fit is not None and fit.distance <= radius:
             return fit
-        if radius >= limit or radius > span:
+        if last:
             return fit if (fit is not None and fit.distance <= limit) else None
         radius = min(limit, 2.0 * radius)
 
 
+#: Candidates checked for legality at a time, nearest first (the batch doubles
+#: each time none of a batch is legal): most searches end in the first batch.
+_FIRST_BATCH = 64
+
+
 def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.ndarray],
              limit: float) -> RotatedFit | None:
-    """The nearest legal candidate among ``grown`` obstacles (see the module docstring)."""
+    """The nearest legal candidate among ``grown`` obstacles (see the module docstring).
+
+    The same answer as checking every candidate, found with less work: the
+    candidates are checked nearest first and the first legal one ends the
+    search; a point is checked against a grown obstacle only when it lies in
+    the region and in the obstacle's bounding box (elsewhere it cannot be
+    inside it); two edges are crossed only when they belong to different
+    polygons (a convex polygon's own edges meet only at its vertices, which are
+    candidates already), come nearer p than the best so far, reach the region
+    and have overlapping bounding boxes.
+    """
+    glo = [g.min(axis=0) for g in grown]
+    ghi = [g.max(axis=0) for g in grown]
+
     def legal(pts: np.ndarray) -> np.ndarray:
         ok = np.all((pts >= rlo - REGION_EDGE_EPS) & (pts <= rhi + REGION_EDGE_EPS), axis=1)
-        for g in grown:
-            ok &= _inside_depth(g, pts) <= OVERLAP_EPS
+        for g, lo, hi in zip(grown, glo, ghi):
+            near = ok & np.all((pts >= lo) & (pts <= hi), axis=1)
+            if near.any():
+                ok[near] = _inside_depth(g, pts[near]) <= OVERLAP_EPS
         return ok
 
-    def best_of(pts: np.ndarray) -> tuple[float, np.ndarray | None]:
-        ok = legal(pts)
-        if not ok.any():
-            return np.inf, None
-        dist = np.linalg.norm(pts - p, axis=1)
-        dist[~ok] = np.inf
-        k = int(np.argmin(dist))
-        return float(dist[k]), pts[k]
+    def first_legal(pts: np.ndarray, dist: np.ndarray, order: np.ndarray) -> tuple[float, np.ndarray | None]:
+        """The first legal point in ``order`` (nearest first, ties in the given order)."""
+        at, size = 0, _FIRST_BATCH
+        while at < len(order):
+            batch = order[at : at + size]
+            ok = legal(pts[batch])
+            if ok.any():
+                k = batch[int(np.argmax(ok))]
+                return float(dist[k]), pts[k]
+            at += size
+            size *= 2
+        return np.inf, None
 
     count = 1
     if legal(p[None, :])[0]:
         return RotatedFit(p, 0.0, count)
     rect = np.array([[rlo[0], rlo[1]], [rhi[0], rlo[1]], [rhi[0], rhi[1]], [rlo[0], rhi[1]]])
     segments = [rect] + grown
+    owner = np.concatenate([np.full(len(s), k) for k, s in enumerate(segments)])
     starts = np.vstack(segments)
     ends = np.vstack([np.roll(s, -1, axis=0) for s in segments])
     d = ends - starts
@@ -159,24 +232,53 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
     feet = starts + t[:, None] * d
     first = np.vstack([feet, starts, np.clip(p, rlo, rhi)[None, :]])
     count += len(first)
-    best_d, best_p = best_of(first)
-    # Crossings of two edges, only of edges that come nearer p than the best so far.
-    near_edge = np.linalg.norm(feet - p, axis=1) < min(best_d, limit)
+    first_dist = np.linalg.norm(first - p, axis=1)
+    best_d, best_p = first_legal(first, first_dist, np.argsort(first_dist, kind="stable"))
+    # Crossings of two edges, only of edges that come nearer p than the best so
+    # far and whose bounding boxes reach the region.
+    elo = np.minimum(starts, ends) - ROUNDING_LENGTH
+    ehi = np.maximum(starts, ends) + ROUNDING_LENGTH
+    near_edge = (np.linalg.norm(feet - p, axis=1) < min(best_d, limit)) \
+        & np.all((ehi >= rlo) & (elo <= rhi), axis=1)
     idx = np.nonzero(near_edge)[0]
-    if len(idx) > 1:
-        s0, d0 = starts[idx][:, None, :], d[idx][:, None, :]
-        s1, d1 = starts[idx][None, :, :], d[idx][None, :, :]
-        denom = d0[..., 0] * d1[..., 1] - d0[..., 1] * d1[..., 0]
-        diff = s1 - s0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = (diff[..., 0] * d1[..., 1] - diff[..., 1] * d1[..., 0]) / denom
-            v = (diff[..., 0] * d0[..., 1] - diff[..., 1] * d0[..., 0]) / denom
-        ok = (np.abs(denom) > ROUNDING_AREA) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)
-        i, j = np.nonzero(np.triu(ok, 1))
-        if len(i):
-            crossings = starts[idx][i] + u[i, j][:, None] * d[idx][i]
+    groups = [idx[owner[idx] == k] for k in range(len(segments))]
+    groups = [(k, e) for k, e in enumerate(groups) if len(e)]
+    if len(groups) > 1:
+        plo = np.array([elo[e].min(axis=0) for _, e in groups])
+        phi = np.array([ehi[e].max(axis=0) for _, e in groups])
+        touching = np.all((plo[:, None, :] <= phi[None, :, :]) & (phi[:, None, :] >= plo[None, :, :]), axis=2)
+        rows: list[np.ndarray] = []
+        cols: list[np.ndarray] = []
+        points: list[np.ndarray] = []
+        for a, b in zip(*np.nonzero(np.triu(touching, 1))):
+            ea, eb = groups[a][1], groups[b][1]  # ea's indices are all below eb's
+            boxes = np.all((elo[ea][:, None, :] <= ehi[eb][None, :, :])
+                           & (ehi[ea][:, None, :] >= elo[eb][None, :, :]), axis=2)
+            i, j = np.nonzero(boxes)
+            if not len(i):
+                continue
+            i, j = ea[i], eb[j]
+            s0, d0, s1, d1 = starts[i], d[i], starts[j], d[j]
+            denom = d0[:, 0] * d1[:, 1] - d0[:, 1] * d1[:, 0]
+            diff = s1 - s0
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u = (diff[:, 0] * d1[:, 1] - diff[:, 1] * d1[:, 0]) / denom
+                v = (diff[:, 0] * d0[:, 1] - diff[:, 1] * d0[:, 0]) / denom
+            ok = (np.abs(denom) > ROUNDING_AREA) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)
+            if ok.any():
+                rows.append(i[ok])
+                cols.append(j[ok])
+                points.append(s0[ok] + u[ok][:, None] * d0[ok])
+        if points:
+            crossings = np.vstack(points)
+            i, j = np.concatenate(rows), np.concatenate(cols)
             count += len(crossings)
-            cd, cp = best_of(crossings)
+            cross_dist = np.linalg.norm(crossings - p, axis=1)
+            # Only a crossing nearer than the best so far can replace it; ties
+            # are taken in the order of the edges' indices.
+            order = np.lexsort((j, i, cross_dist))
+            order = order[cross_dist[order] < best_d]
+            cd, cp = first_legal(crossings, cross_dist, order)
             if cd < best_d:
                 best_d, best_p = cd, cp
     if best_p is None:
