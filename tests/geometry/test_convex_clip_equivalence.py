@@ -26,7 +26,7 @@ from lama.geometry.primitives import Cuboid, Cylinder
 from lama.tolerances import CLIP_EPS, PIECE_VOLUME_EPS
 
 REL = 1e-12
-SETTINGS = settings(max_examples=120, deadline=None)
+SETTINGS = settings(max_examples=120)
 
 
 # --- the reference: ConvexPolyhedron.clip and .intersect as they were ------------
@@ -278,7 +278,7 @@ def test_clip_matches_the_reference(data):
     assert_same(solid.clip(n, offset, check_sliver=False), unchecked, solid)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(st.data())
 def test_clip_chains_match_the_reference(data):
     """Each clip's result is clipped again (and moved now and then): what a clip
@@ -336,7 +336,7 @@ def _repeating(solid: ConvexPolyhedron, face: int, at: int, wrap: bool) -> Conve
     return ConvexPolyhedron(solid.vertices, faces, solid.planes)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(st.data())
 def test_faces_that_repeat_a_vertex_match_the_reference(data):
     base = data.draw(solids())
@@ -349,7 +349,7 @@ def test_faces_that_repeat_a_vertex_match_the_reference(data):
 # --- intersect -----------------------------------------------------------------------------
 
 
-@settings(max_examples=90, deadline=None)
+@settings(max_examples=90)
 @given(st.data())
 def test_intersect_matches_the_reference(data):
     a = data.draw(solids(max_sides=64, fine_radius=0.002))  # up to 104 sides
@@ -363,7 +363,7 @@ def test_intersect_matches_the_reference(data):
     assert_same(a.intersect(b), want, a, b)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(st.data())
 def test_touching_and_equal_solids_match_the_reference(data):
     """A solid with itself, and with a copy moved along one of its face

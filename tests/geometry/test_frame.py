@@ -9,7 +9,7 @@ from hypothesis import given, settings, strategies as st
 from lama.geometry.frame import Frame, rot_axis, rot_x, rot_y, rot_z, rotation_between
 from lama.read.model import loads
 
-SETTINGS = settings(max_examples=80, deadline=None, derandomize=True)
+SETTINGS = settings(max_examples=80)
 
 angle = st.floats(-math.pi, math.pi, allow_nan=False, allow_infinity=False)
 half_angle = st.floats(-math.pi / 2, math.pi / 2, allow_nan=False, allow_infinity=False)

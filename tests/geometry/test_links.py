@@ -263,7 +263,7 @@ def test_solve_link_directly():
     assert h.is_close(g @ f, 1e-12)
 
 
-@settings(max_examples=50, deadline=None, derandomize=True)
+@settings(max_examples=50)
 @given(st.tuples(*[st.floats(-2, 2)] * 3), st.tuples(*[st.floats(-math.pi, math.pi)] * 3),
        st.floats(0.1, 0.9), st.floats(-0.4, 0.4))
 def test_solved_links_move_with_the_base(offset, angles, width, shift):

@@ -103,7 +103,7 @@ def test_set_operations_within_a_type_and_not_across():
         a.union(sets["BODY LGSET Y/+Z"])
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=30)
 @given(st.floats(0.01, 1.0), st.integers(1, 40))
 def test_disc_boxes_lie_in_the_disc_and_fill_it_as_strips_grow(radius, strips):
     d = disc_boxes(radius, strips)

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lama.geometry.frame import Frame
@@ -116,7 +116,7 @@ def _aligned_cell(rng, n):
     return World(m, Table(), None, fixtures, {"B": Placed(block, Frame.translation_only((0.0, 0.0, 0.35 * IN)))})
 
 
-@settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=6)
 @given(st.integers(0, 10**6), st.integers(1, 5))
 def test_lgset_pruning_is_exact_among_aligned_cuboids(seed, n):
     w = _aligned_cell(np.random.default_rng(seed), n)
@@ -162,7 +162,7 @@ def _scatter_cell(rng, n, upright=True):
     return World(m, Table(), None, fixtures, {"C": Placed(part, pose)})
 
 
-@settings(max_examples=5, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=5)
 @given(st.integers(0, 10**6), st.integers(1, 4), st.booleans())
 def test_every_pruned_grasp_is_collision_free_for_every_type(seed, n, upright):
     """Soundness of every rule (IV.4.1-IV.4.4): PGSET[1] (upright), LGSET[2] and

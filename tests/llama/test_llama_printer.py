@@ -3,7 +3,7 @@
 import re
 from dataclasses import replace
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lama.llama import names as N
@@ -177,7 +177,7 @@ def programs(draw):
     return T.Program(draw(st.sampled_from(N.PROGRAM_UNITS)), tuple(forms))
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=300)
 @given(programs())
 def test_printing_and_reading_a_generated_program_gives_it_back(program):
     text = to_text(program)

@@ -324,7 +324,7 @@ def _same_types(a, b) -> bool:
     return a == b
 
 
-@settings(max_examples=250, deadline=None, database=None)
+@settings(max_examples=250)
 @given(nodes)
 def test_round_trip(node):
     text = to_text(node)
@@ -333,14 +333,14 @@ def test_round_trip(node):
     assert _same_types(back[0], node)
 
 
-@settings(max_examples=80, deadline=None, database=None)
+@settings(max_examples=80)
 @given(st.lists(nodes, max_size=4))
 def test_round_trip_of_several_forms_with_comments(forms):
     text = "; header\n" + "\n; between\n".join(to_text(f) for f in forms) + "\n; trailer"
     assert parse(text) == tuple(forms)
 
 
-@settings(max_examples=80, deadline=None, database=None)
+@settings(max_examples=80)
 @given(st.text(st.sampled_from("abcXYZ-12.e:;[]()\" \n\\"), max_size=30))
 def test_reader_raises_only_syntax_errors(text):
     # Whatever the text, the reader answers nodes or a located LamaSyntaxError.

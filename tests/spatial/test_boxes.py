@@ -34,8 +34,8 @@ from lama.spatial.boxes import (
 )
 from lama.tolerances import INTERVAL_EPS
 
-PROPS = settings(max_examples=100, deadline=None, derandomize=True)
-FEW = settings(max_examples=40, deadline=None, derandomize=True)
+PROPS = settings(max_examples=100)
+FEW = settings(max_examples=40)
 
 STEP = 0.5
 TOP = 4.0

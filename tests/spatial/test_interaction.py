@@ -27,7 +27,7 @@ from lama.spatial.interaction import (
 from lama.spatial.swept import hull_polyhedron
 
 REL = 1e-12
-SETTINGS = settings(max_examples=50, deadline=None)
+SETTINGS = settings(max_examples=50)
 
 
 box = box_polyhedron
@@ -242,7 +242,7 @@ def test_cascade_without_uncertainty_is_the_two_solids_in_place():
     assert sum(p.volume() for p in pieces) == pytest.approx(0.2**3 + 2.0 * 0.1 * 0.1, rel=1e-12)
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25)
 @given(convex_solids(), frames(), uncertainties(0.25), convex_solids(), frames(), uncertainties(0.25))
 def test_cascaded_volume_holds_every_sampled_pose_of_any_chain(sa, fa, ua, sb, fb, ub):
     assert_cascade_holds(UncertainLink((sa,), fa, ua), UncertainLink((sb,), fb, ub), np.random.default_rng(14), n=4)

@@ -36,7 +36,7 @@ from lama.spatial.swept import (
 from lama.tolerances import SWEEP_ARC_MAX
 
 REL = 1e-12
-SETTINGS = settings(max_examples=50, deadline=None)
+SETTINGS = settings(max_examples=50)
 
 
 # --- helpers --------------------------------------------------------------------
