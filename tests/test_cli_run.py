@@ -94,3 +94,30 @@ def test_the_trace_is_streamed_and_labels_its_units_and_frames(tmp_path):
     # The run stopped on its ERROR; the trace still holds both motions made before it, lengths in inches.
     assert [m["termination"] for m in motions] == ["FORCE", "POSITION"]
     assert motions[1]["displacements"]["Z"] == pytest.approx(0.5, abs=1e-9)
+
+
+def test_an_output_that_is_an_input_and_a_negative_seed_are_refused(tmp_path):
+    (tmp_path / "cell.lama").write_text(CELL)
+    (tmp_path / "down.llama").write_text(DESCEND)
+    for target in ("down.llama", "cell.lama", "./cell.lama"):
+        r = lama("run", "down.llama", "--cell", "cell.lama", "--trace", target, cwd=tmp_path)
+        assert r.returncode == 2 and target in r.stderr and "input" in r.stderr, r.stderr
+    assert (tmp_path / "down.llama").read_text() == DESCEND and (tmp_path / "cell.lama").read_text() == CELL
+    r = lama("run", "down.llama", "--cell", "cell.lama", "--seed", "-1", cwd=tmp_path)
+    assert r.returncode == 2 and "--seed" in r.stderr and "internal error" not in r.stderr
+
+
+def test_a_program_refused_before_it_moves_leaves_no_trace(tmp_path):
+    (tmp_path / "cell.lama").write_text(CELL)
+    (tmp_path / "rx.llama").write_text("(CHANGE RX BY 0.1)\n")
+    r = lama("run", "rx.llama", "--cell", "cell.lama", "--trace", "t.jsonl", cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.startswith("rx.llama:1:")
+    assert not (tmp_path / "t.jsonl").exists()
+
+
+def test_lama_query_says_its_distances_in_the_cells_unit(tmp_path):
+    (tmp_path / "cell.lama").write_text(CELL)
+    r = lama("query", "cell.lama", "(AGAINST [BLOCK TOP] [TABLE TOP])", "--json", cwd=tmp_path)
+    doc = json.loads(r.stdout)
+    assert r.returncode == 1 and doc["unit"] == "INCH"
+    assert " in" in doc["detail"] and " m " not in doc["detail"] + " " and doc["residual"] == pytest.approx(doc["residual_m"] / 0.0254)

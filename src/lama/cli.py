@@ -88,12 +88,12 @@ def cmd_query(args) -> int:
     verdict = evaluate(relation, world)
     from lama.units import UNIT_ABBREVIATION, length_from_si
 
-    doc = {"relation": str(relation), **verdict.to_dict(), "residual": length_from_si(verdict.residual, model.unit),
-           "unit": model.unit}
+    doc = {"relation": str(relation), **verdict.to_dict(model.unit)}
     u = UNIT_ABBREVIATION[model.unit]
+    detail = verdict.render(model.unit)
     text = (f"{'holds' if verdict.holds else 'does not hold'}: {args.relation}\n"
-            f"  residual {doc['residual']:.6g} {u}, angle {verdict.angle:.6g} rad"
-            + (f"\n  {verdict.detail}" if verdict.detail else ""))
+            f"  residual {length_from_si(verdict.residual, model.unit):.6g} {u}, angle {verdict.angle:.6g} rad"
+            + (f"\n  {detail}" if detail else ""))
     _emit(args, doc, text)
     return EXIT_OK if verdict.holds else EXIT_FAILED
 
@@ -113,6 +113,29 @@ def _readable(path) -> str:
     except OSError as e:
         raise LamaUserError(f"expected a readable file, found {path}: {e.strerror or e}") from None
     return str(path)
+
+
+def _not_an_input(path, option: str, *inputs) -> None:
+    """Refuse an output ``path`` that is one of the run's own ``inputs`` (writing
+    it would destroy it)."""
+    from lama.errors import LamaUserError
+
+    p = Path(path)
+    for given in inputs:
+        q = Path(given)
+        if p.exists() and q.exists() and p.resolve() == q.resolve():
+            raise LamaUserError(f"expected {option} to name a new output file, found {path}, one of the run's inputs")
+
+
+def _seed(text: str) -> int:
+    """A ``--seed``: an integer from 0 (numpy's generators take no negative seed)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer from 0, found {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer from 0, found {value}")
+    return value
 
 
 def _writable(path, folder: bool = False) -> str:
@@ -155,7 +178,12 @@ class _TraceWriter:
             self._file = open(path, "w", encoding="utf-8")
         except OSError as e:
             raise LamaUserError(f"expected a writable trace file, found {path}: {e.strerror or e}") from None
+        self._path = path
         self._unit = "M"
+
+    def discard(self) -> None:
+        """Remove the (closed) file: the run was refused before anything moved."""
+        Path(self._path).unlink(missing_ok=True)
 
     def header(self, program: str, cell: str, backend: str, seed: int, unit: str) -> None:
         from lama.units import UNIT_ABBREVIATION
@@ -201,6 +229,7 @@ def cmd_run(args) -> int:
     _readable(args.cell)
     if args.trace:
         _writable(args.trace)
+        _not_an_input(args.trace, "--trace", args.program, args.cell)
     model, world, _ = load_world(args.cell)
     program = read_file(args.program)
     goals = []
@@ -213,6 +242,12 @@ def cmd_run(args) -> int:
         if writer is not None:
             writer.header(str(args.program), str(args.cell), args.backend, args.seed, program.unit)
         result = run_trial(trial, writer.motion if writer is not None else None)
+    except LamaUserError:
+        if writer is not None:  # refused before anything moved: no trace to keep
+            writer.close()
+            writer.discard()
+            writer = None
+        raise
     finally:
         if writer is not None:
             writer.close()
@@ -404,7 +439,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     r.add_argument("--backend", choices=tuple(BACKENDS), default="kinematic",
                    help="; ".join(f"{k}: {v.summary}" for k, v in BACKENDS.items()) + " (default: kinematic)")
-    r.add_argument("--seed", type=int, default=0, help="seed for the cell's declared uncertainty and sensor noise")
+    r.add_argument("--seed", type=_seed, default=0,
+                   help="seed (an integer from 0) for the cell's declared uncertainty and sensor noise (default 0)")
     r.add_argument("--goal", action="append", metavar="RELATION", help="a relation the final state must satisfy (repeatable)")
     r.add_argument("--trace", metavar="FILE", help="write one JSON line per motion")
     r.add_argument("--json", action="store_true", help="print one JSON document")
