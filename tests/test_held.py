@@ -6,6 +6,7 @@ from lama.constraints.placement import build_world
 from lama.errors import LamaModelError
 from lama.llama import read_program, run_program
 from lama.read import loads
+from lama.sim.physics.constants import CLAMP_FORCE, GRIP_FORCE
 from lama.sim.registry import build_backend
 from lama.sim.start import nominal_start
 from lama.units import INCH
@@ -29,6 +30,8 @@ def test_a_held_part_moves_with_the_hand_from_the_declared_start():
     assert world.parts["BLOCK"].holder == "HAND" and world.parts["JAWED"].holder == "VISE"
     assert dict(world.manipulator.start)["Z"] == pytest.approx(2.8 * INCH)
     backend = build_backend("kinematic", nominal_start(world))
+    # The grip and the vise squeeze what they hold from the start, as the physical backend's do.
+    assert backend.forces().g == GRIP_FORCE and backend.forces().vg == CLAMP_FORCE
     run_program(read_program("(UNITS INCH)\n(CHANGE Z BY 1)\n", "up.llama"), backend)
     assert backend.world.parts["BLOCK"].pose.translation[2] == pytest.approx(4.0 * INCH, abs=1e-9)
     assert backend.world.parts["JAWED"].pose.translation[2] == pytest.approx(1.5 * INCH, abs=1e-12)

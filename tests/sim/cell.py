@@ -53,6 +53,53 @@ def world():
     return w
 
 
+#: A cell whose start holds: HELD (1.0 x 0.5 x 0.8 in) in the hand, its fingers
+#: 1.0 in apart, and JAWED (0.5 x 0.75 x 1.0 in) clamped in the vise at (0, -6),
+#: its jaws set to its width.
+HOLD_CELL = """
+(UNITS INCH)
+(OBJECT (TYPE RECT) (X 0.5) (Y 0.75) (Z 1.0) (NAME JAWED-BODY))
+(PART JAWED JAWED-BODY)
+(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME HELD-BODY))
+(PART HELD HELD-BODY)
+(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001) (START (X 0) (Y 0) (Z 2.8) (R 0) (G 1.0)))
+(TABLE (X 24) (Y 24))
+(VISE (AT 0 -6) (JAW-LENGTH 1.5) (MAX-OPENING 2.0) (OPENING 0.75))
+(PLACE HELD (AT 0 0 3) (HELD-BY HAND))
+(PLACE JAWED (AT 0 -6 1.5) (CLAMPED-BY VISE))
+"""
+
+#: A cell whose hand holds JAWED (0.5 x 0.75 x 1.0 in) between the open jaws of
+#: the vise (1.5 in apart), 0.02 in above the vise's base.
+IN_VISE_CELL = """
+(UNITS INCH)
+(OBJECT (TYPE RECT) (X 0.5) (Y 0.75) (Z 1.0) (NAME JAWED-BODY))
+(PART JAWED JAWED-BODY)
+(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001) (START (X 0) (Y -6) (Z 1.32) (R 0) (G 0.5)))
+(TABLE (X 24) (Y 24))
+(VISE (AT 0 -6) (JAW-LENGTH 1.5) (MAX-OPENING 2.0) (OPENING 1.5))
+(PLACE JAWED (AT 0 -6 1.52) (HELD-BY HAND))
+"""
+
+#: A cell with a corner: a slab tilted 30 degrees (rising to +x, its top through
+#: (-0.05, 0, 0.5866) in) meets a wall whose face is at x = -0.5 in.
+JAM_CELL = """
+(UNITS INCH)
+(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001))
+(TABLE (X 24) (Y 24))
+(OBSTACLE RAMP (TYPE RECT) (X 2) (Y 2) (Z 0.2) (AT 0 0 0.5) (ANGLES 0 (DEGREES -30) 0))
+(OBSTACLE WALL (TYPE RECT) (X 0.5) (Y 2) (Z 2) (AT -0.75 0 1))
+"""
+
+
+@lru_cache(maxsize=None)
+def world_of(text: str):
+    """The world of a cell's text (one of the cells above)."""
+    model = loads(text, "cell.lama")
+    w, _ = build_world(model.cell, dict(model.parts))
+    return w
+
+
 @dataclass(frozen=True)
 class Promises:
     """How close a backend's answers lie to the exact ones (SI units): what the
@@ -75,7 +122,9 @@ class Promises:
     at its free speed, a grip, a rotation); ``comply``, how far a complying
     axis's reading at the end of a motion strays from its goal, and
     ``comply_lag``, how much further per metre a second it lags while it moves
-    (N s/m) at ``speed``, a guarded hand motion's speed (m/s).
+    (N s/m) at ``speed``, a guarded hand motion's speed (m/s); ``squeeze``, how
+    far a grip's or the vise's squeeze on a part it holds at rest reads from the
+    squeeze it was set to.
     """
 
     position: float
@@ -95,6 +144,7 @@ class Promises:
     comply: float
     comply_lag: float
     speed: float
+    squeeze: float = 0.0
 
     @staticmethod
     def near(expected: float, tol: float):
@@ -217,6 +267,10 @@ def _physics_promises() -> Promises:
         # beyond that: following a surface at v it lags by v / ADMITTANCE.
         comply_lag=1.0 / ph.ADMITTANCE_TRANSLATION,
         speed=ph.SPEED_GUARDED,
+        # The grip at rest on a part it holds from the start reads 0.03-0.11 N
+        # under its GRIP_FORCE (15 N), the vise within 0.04 N of its CLAMP_FORCE
+        # (HOLD_CELL, seeds 0-5, the noise included).
+        squeeze=0.15,
     )
 
 

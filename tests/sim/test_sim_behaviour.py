@@ -16,7 +16,9 @@ import pytest
 from lama.llama import LlamaSyntaxError, read_program, run_program
 from lama.sim.protocol import ManipulatorBackend, Termination
 
-from .cell import BACKENDS, INCH, inches, world
+from lama.sim.physics.constants import CLAMP_FORCE, GRIP_FORCE
+
+from .cell import BACKENDS, HOLD_CELL, IN_VISE_CELL, INCH, JAM_CELL, inches, world, world_of
 
 RES = 0.001 * INCH
 OUNCE = 0.27801385095378
@@ -27,6 +29,14 @@ every_backend = pytest.mark.parametrize("make", BACKENDS)
 
 def run(make, program, **start):
     backend = make(world(), inches(**start))
+    result = run_program(read_program(PREAMBLE + program, "suite.llama"), backend)
+    return backend, result
+
+
+def run_in(make, cell, program, **start):
+    """``program`` on the cell of text ``cell`` (tests.sim.cell), from its own START
+    unless ``start`` is given."""
+    backend = make(world_of(cell), inches(**start) if start else None)
     result = run_program(read_program(PREAMBLE + program, "suite.llama"), backend)
     return backend, result
 
@@ -244,3 +254,54 @@ def test_a_blocked_rotation_stops_with_its_torque_at_the_threshold(make):
     force = (0.05 + tol.overshoot_torque) / lever
     assert b.position("R") - math.pi / 2 == tol.near(expected, (tol.contact + tol.compliance * force) / lever + tol.angle)
     assert "WALL" in rec.result.contacts
+
+
+# --- the vise and the grip as the world has them --------------------------------------------
+
+
+@every_backend
+def test_parts_held_and_clamped_at_the_start_are_squeezed_from_the_start(make):
+    tol = make.promises
+    b, r = run_in(make, HOLD_CELL, "(GETHF VGFORCE)")
+    assert r.value.si == tol.near(CLAMP_FORCE, tol.squeeze)
+    assert b.forces().g == tol.near(GRIP_FORCE, tol.squeeze)
+
+
+# JAWED, 0.75 in wide, clamped at the start between the vise's jaws (centred at y = -6 in).
+RECLAMP = "(SETQ EMERGENCY-STOP (NEWTON 30))\n(CHANGE VG BY 0.5)\n(MOVE VG TO 0 WHILE (VGFORCE < (NEWTON 10)))"
+
+
+@every_backend
+def test_the_jaws_open_and_close_symmetrically_about_the_vises_centre(make):
+    # Opened by 0.5 in, each jaw stands 0.25 in off the part: the clamp again
+    # closes 0.5 in and leaves the part where it was, clamped.
+    tol = make.promises
+    b, r = run_in(make, HOLD_CELL, RECLAMP)
+    opening, clamp = r.trace
+    assert opening.result.termination is Termination.POSITION
+    assert opening.result.displacement("VG") == tol.near(0.5 * INCH, tol.position)
+    assert clamp.result.termination is Termination.FORCE
+    assert clamp.result.displacement("VG") == tol.near(-0.5 * INCH, tol.grip)
+    assert b.position("VG") == tol.near(0.75 * INCH, tol.grip)
+    assert clamp.result.forces.vg == tol.tripped(10.0, tol.overshoot_grip)
+    jawed = b.world.parts["JAWED"]
+    assert jawed.holder == "VISE"
+    assert jawed.pose.translation[1] == tol.near(-6.0 * INCH, tol.contact)
+
+
+@every_backend
+def test_the_jaws_clamp_a_part_the_hand_holds_and_keep_it_when_the_hand_lets_go(make):
+    # The hand holds JAWED centred between jaws 1.5 in apart: the jaws close on
+    # it at its width, and it stays clamped, where it is, as the hand opens and rises.
+    tol = make.promises
+    program = ("(SETQ EMERGENCY-STOP (NEWTON 30))\n(MOVE VG TO 0 WHILE (VGFORCE < (NEWTON 10)))\n"
+               "(CHANGE G BY 0.2)\n(CHANGE Z BY 0.5)")
+    b, r = run_in(make, IN_VISE_CELL, program)
+    clamp, release, rise = r.trace
+    assert clamp.result.termination is Termination.FORCE
+    assert b.position("VG") == tol.near(0.75 * INCH, tol.grip)
+    assert release.result.termination is Termination.POSITION and rise.result.termination is Termination.POSITION
+    jawed = b.world.parts["JAWED"]
+    assert jawed.holder == "VISE"
+    assert jawed.pose.translation[2] == tol.near(1.52 * INCH, tol.contact)
+    assert b.forces().vg == tol.near(10.0, tol.overshoot_grip + tol.grip_noise)

@@ -95,11 +95,12 @@ def test_the_vise_clamps_a_part_and_turns_it():
     assert b.position("VG") == pytest.approx(0.8 * INCH, abs=RES)
     part = b.world.parts["CLAMPED"]
     assert part.holder == "VISE"
-    # Pushed against the fixed jaw (its face at y = -7 in), then turned a quarter
-    # about the vise's y axis through (0, -6, 1.5) in: its centre, 0.25 in below
-    # the axis, swings to 0.25 in toward -x.
+    # Pushed by the nearer jaw to the vise's centre (y = -6 in), where the jaws,
+    # closing symmetrically, meet it together; then turned a quarter about the
+    # vise's y axis through (0, -6, 1.5) in: its centre, 0.25 in below the axis,
+    # swings to 0.25 in toward -x.
     assert turn.result.termination is Termination.POSITION
-    np.testing.assert_allclose(part.pose.translation, [-0.25 * INCH, -6.6 * INCH, 1.5 * INCH], atol=RES)
+    np.testing.assert_allclose(part.pose.translation, [-0.25 * INCH, -6.0 * INCH, 1.5 * INCH], atol=RES)
     np.testing.assert_allclose(part.pose.rotation[:, 2], [1.0, 0.0, 0.0], atol=1e-9)
     # Opening the vise lets go.
     b2, _ = run(program + "\n(CHANGE VG BY 0.5)", Z=3)

@@ -67,8 +67,17 @@ The model (deterministic; every constant is documented where it is defined, in
   (attached to the HAND) with that squeeze, which GFORCE then reads.  Closing
   on nothing stops at 0, the minimum, by POSITION.  Opening G releases every
   part the hand holds; a released part stays where it is (no gravity).  The
-  vise's VG does the same with its moving jaw against the fixed jaw (parts
-  clamped are held by the VISE); VRY turns the jaws and what they clamp about
+  vise's VG does the same with its two jaws, which move symmetrically about the
+  vise's grip frame, each by half the change of opening (the world's
+  :class:`lama.spatial.world.Vise`): a part between them is pushed to the
+  centre and clamped (held by the VISE) when both squeeze it, whether the hand
+  holds it or not; one the hand still holds stays HELD-BY the HAND, fixed to
+  the vise as well (a hand motion is then a rigid stop), and is clamped when
+  the hand opens (opening the vise leaves it in the hand).  Parts that start
+  HELD-BY HAND or CLAMPED-BY VISE are squeezed from the start with the
+  physical backend's :data:`~lama.sim.physics.constants.GRIP_FORCE` and
+  :data:`~lama.sim.physics.constants.CLAMP_FORCE`
+  (:class:`KinematicOptions`), which GFORCE and VGFORCE read.  VRY turns the jaws and what they clamp about
   the table's y axis through the vise's grip frame, while the base stays on
   the table and is no obstacle to what the jaws turn.  A hand motion does not
   push parts: a part in the way is a rigid stop.  The hand's own pieces (the

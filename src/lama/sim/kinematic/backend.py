@@ -20,6 +20,7 @@ from lama.errors import LamaModelError
 from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.geometry.primitives import Cuboid
 from lama.sim.kinematic.compliance import compliant_velocity, stop_force
+from lama.sim.physics.constants import CLAMP_FORCE, GRIP_FORCE
 from lama.sim.kinematic.contact import (
     CONTACT_GAP,
     FIXED,
@@ -80,13 +81,20 @@ _VISE_AXES = ("VRY", "VG")
 @dataclass(frozen=True)
 class KinematicOptions:
     """The kinematic backend's knobs (defaults: the module's constants):
-    ``stall_time``, the seconds a stalled motion waits before it ends by TIME."""
+    ``stall_time``, the seconds a stalled motion waits before it ends by TIME;
+    ``grip_force`` and ``clamp_force``, the squeezes (N) of the grip and the vise
+    on the parts they hold at the start (the physical backend's,
+    :data:`lama.sim.physics.constants.GRIP_FORCE` and ``CLAMP_FORCE``)."""
 
     stall_time: float = STALL_TIME
+    grip_force: float = GRIP_FORCE
+    clamp_force: float = CLAMP_FORCE
 
     def __post_init__(self):
         if not self.stall_time >= 0.0:
             raise ValueError(f"expected a stall time >= 0, found {self.stall_time}")
+        if not (self.grip_force > 0.0 and self.clamp_force > 0.0):
+            raise ValueError(f"expected squeezes > 0, found {self.grip_force} and {self.clamp_force}")
 
 
 class KinematicBackend(ManipulatorViews):
@@ -117,9 +125,17 @@ class KinematicBackend(ManipulatorViews):
         self._q = dict(start.axes)
         self._offset = dict(zip(HAND_TRANSLATIONS, start.hand_error))
         self._vise_error = world.fixtures["VISE"].pose if "VISE" in world.fixtures else Frame.identity()
-        self._squeeze = 0.0
-        self._vise_squeeze = 0.0
-        self._forces = Forces()
+        # The squeezes on what the start holds (thesis IV.4, IV.6): the physical
+        # backend's, so that GFORCE and VGFORCE read the same from the start.
+        held = any(p.holder == "HAND" for p in world.parts.values())
+        clamped = any(p.holder == "VISE" for p in world.parts.values())
+        self._squeeze = self._options.grip_force if held else 0.0
+        self._vise_squeeze = self._options.clamp_force if clamped else 0.0
+        #: Parts the vise clamped while the hand held them: held by the HAND in
+        #: the world, fixed to the vise as well; the hand letting go leaves them
+        #: clamped (VISE), the vise letting go leaves them held.
+        self._clamped_held: set[str] = set()
+        self._forces = Forces(g=self._squeeze, vg=self._vise_squeeze)
         self._peak = dict.fromkeys(Forces.__slots__, 0.0)
         self._penetration: dict[tuple[str, str], float] = {}
         self._solids: dict[str, Solid] = {}
@@ -333,6 +349,8 @@ class KinematicBackend(ManipulatorViews):
             return self._ended(MotionResult(Termination.FORCE, {}, base, 0.0, ()))
         if vise:
             return self._ended(self._vise_motion(vise[0], targets[vise[0]], pushes, guard, command.emergency_stop, base))
+        if self._clamped_held and any(targets.get(a, 0.0) for a in ("X", "Y", "Z", "R")) and not targets.get("G", 0.0) > 0:
+            return self._ended(self._held_fast(targets, pushes, guard, command.emergency_stop, base))
         return self._ended(self._hand_motion(targets, pushes, guard, command.emergency_stop, base, comply))
 
     def _ended(self, result: MotionResult) -> MotionResult:
@@ -395,8 +413,9 @@ class KinematicBackend(ManipulatorViews):
         dg = targets.get("G", 0.0)
         if dg > 0.0:  # opening the grip lets go of everything the hand holds
             world = self._world
-            for name in self.held():
-                world = world.attach(name, None)
+            for name in self.held():  # what the vise clamps stays clamped
+                world = world.attach(name, "VISE" if name in self._clamped_held else None)
+            self._clamped_held.clear()
             self._world = world
             self._squeeze = 0.0
             base = replace(base, g=0.0)
@@ -515,6 +534,18 @@ class KinematicBackend(ManipulatorViews):
         duration = self._duration(displacements) + (self._options.stall_time if termination is Termination.TIME else 0.0)
         names = tuple(sorted({c.other.owner for c in contacts} - {"HAND"}))
         return MotionResult(termination, displacements, forces, duration, names)
+
+    def _held_fast(self, targets, pushes, guard, emergency, base) -> MotionResult:
+        """A hand motion while the vise clamps a part the hand holds: the part, fixed
+        to the vise, is a rigid stop from the start; the force rises on the driven
+        axes (the grip opening first lets go of it, :meth:`_hand_motion`)."""
+        coeffs = {self._field(a): (1.0 if d > 0 else -1.0) for a, d in targets.items() if a in ("X", "Y", "Z", "R") and d}
+        lam, forces = stop_force(base, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, emergency)
+        termination = Termination.FORCE if lam is not None else Termination.TIME
+        self._forces = forces
+        duration = self._options.stall_time if termination is Termination.TIME else 0.0
+        names = tuple(sorted(self._clamped_held)) + ("VISE",)
+        return MotionResult(termination, {}, forces, duration, names)
 
     @staticmethod
     def _reach_radius(items: list[Item], group: int) -> float:
@@ -667,9 +698,10 @@ class KinematicBackend(ManipulatorViews):
                     world = world.attach(name, None)
             self._world = world
             self._vise_squeeze = 0.0
+            self._clamped_held.clear()  # what the hand holds, it still holds
             base = replace(base, vg=0.0)
         world = self._world
-        V, J = 0, 1
+        V, J1, J2 = 0, 1, 2
         # The vise's axes where the start's error put it (its y, through its grip frame).
         err = self._vise_error
         centre = np.array(err.apply(np.array(world.vise.grip_frame().translation, dtype=float)), dtype=float)
@@ -679,9 +711,9 @@ class KinematicBackend(ManipulatorViews):
             for n in world.carried_by("VISE"):
                 groups[n] = V
             motions = {V: GroupMotion(np.zeros(3), along, centre)}
-        else:
-            groups = {"VISE:MOVING-JAW": J}
-            motions = {J: GroupMotion(along, np.zeros(3), centre)}
+        else:  # the jaws close (open) symmetrically about the grip frame, each by half
+            groups = {"VISE:FIXED-JAW": J1, "VISE:MOVING-JAW": J2}
+            motions = {J1: GroupMotion(-along / 2.0, np.zeros(3), centre), J2: GroupMotion(along / 2.0, np.zeros(3), centre)}
         items = self._scene_items(groups)
         if axis == "VRY":  # what the jaws turn does not meet the base they turn above
             items = [i for i in items if not (i.owner == "VISE" and i.label == "BASE")]
@@ -706,7 +738,7 @@ class KinematicBackend(ManipulatorViews):
                 break
             if not closing:
                 continue
-            if axis == "VG" and d < 0 and self._push(scene, closing, pushed, groups, (J,)):
+            if axis == "VG" and d < 0 and self._push(scene, closing, pushed, groups, (J1, J2)):
                 continue
             blocked = True
             break
@@ -743,7 +775,10 @@ class KinematicBackend(ManipulatorViews):
             world = world.moved(name, pose)
         if clamped and termination is not Termination.POSITION:
             for name in clamped:
-                world = world.attach(name, "VISE")
+                if world.parts[name].holder == "HAND":  # the hand holds it still: fixed to both
+                    self._clamped_held.add(name)
+                else:
+                    world = world.attach(name, "VISE")
             self._vise_squeeze = forces.vg
         self._world = self._with_vise(world)
         self._forces = forces
