@@ -33,21 +33,25 @@ Conventions (SI: metres, radians, newtons, newton-metres):
   without any test ending it, and was aborted after the stall time; thesis
   V.3.2: "a motion is aborted after a time greater than a global threshold
   elapses without perceptible motion").
-- After a motion every axis holds: ``forces()`` is the reading as they hold,
-  ``MotionResult.forces`` the one the motion ended on.  A force-driven push
-  (WITH on the moving axis's own force) that reached its force holds its
-  servo's set point where the stop left it, beyond the contact by the
-  compression the push made (the contact's, the servo's, the arm's), as a
-  position-held manipulator does: nothing relaxes the compression, so it goes
-  on pushing, and the reading after it is the push's force (within the
-  sensor's noise) until a later motion moves that axis.  After a guarded stop
-  (WHILE, the emergency stop) or a stall (TIME) the stopped axes hold where
-  they are: the physical backend lets the contact relax before the next motion
-  (lama.sim.physics, ``STOP_SETTLE_TIME``), the kinematic one reports the
-  stop's reading; a program should not rely on either.  The kinematic backend
-  is quasi-static: each of its motions' forces rise from rest, so a motion
-  after a push does not feel the push, where the physical backend's (and a
-  real manipulator's) tests start from the push's force.
+- After a motion every axis holds, and ``forces()`` is the reading the motion
+  ended with, ``MotionResult.forces`` (docs/semantics.md 7): the reading that
+  ended it (FORCE), the one at the stall (TIME) or on arrival (POSITION), until
+  the next motion starts.  A force-driven push (WITH on the moving axis's own
+  force) that reached its force holds its servo's set point where the stop
+  left it, beyond the contact by the compression the push made (the
+  contact's, the servo's, the arm's), as a position-held manipulator does:
+  nothing relaxes the compression, so it goes on pushing, and a later motion
+  starts from the push's force.  After a guarded stop (WHILE, the emergency
+  stop) or a stall (TIME) the stopped axes hold where they are and the next
+  motion starts from the contact at rest: the physical backend lets it relax
+  at that motion's start (lama.sim.physics, ``STOP_SETTLE_TIME``); the
+  kinematic backend is quasi-static, each of its motions' forces rising from
+  rest.
+- A guarded or force-driven axis motion's displacement is a maximum
+  (:attr:`AxisMotion.distance_is_maximum`, appendix 1: it "serves as a
+  maximum"): a target past the axis's limit is cut to the limit, and the axis
+  stops there (POSITION) if nothing stops it first.  A plain one past its
+  limit is refused (:class:`MotionRejected`).
 """
 
 from __future__ import annotations
@@ -232,6 +236,9 @@ class AxisMotion:
     limit).  ``guard`` (WHILE) keeps the axis moving only while it holds.
     ``push`` (WITH on this axis's own force) makes the axis push until its
     force's magnitude reaches ``push``; the displacement is then a maximum.
+    ``force_driven``: the statement is a WITH (appendix 1's "force-driven"
+    motion), so the displacement is a maximum even where this axis pushes to no
+    force of its own (its WITH makes other axes comply).
     """
 
     axis: str
@@ -239,12 +246,23 @@ class AxisMotion:
     direction: int = 1
     guard: Condition | None = None
     push: float | None = None
+    force_driven: bool = False
 
     def __post_init__(self):
         if self.direction not in (1, -1):
             raise ValueError(f"expected a direction of 1 or -1, found {self.direction}")
         if self.displacement is None and self.push is None:
             raise ValueError("expected a displacement, or a force to push to")
+
+    @property
+    def distance_is_maximum(self) -> bool:
+        """Whether the displacement is a maximum rather than a destination
+        (thesis appendix 1, l. 5881: the distance of a force-driven motion
+        "serves as a maximum"; V.3.2, l. 4118: a guarded one moves "until either
+        a distance ... is covered or the force threshold is exceeded"): a guarded
+        (WHILE), pushing or force-driven (WITH) motion.  Its target past the
+        axis's limit is cut to the limit, never refused (docs/semantics.md 8)."""
+        return self.guard is not None or self.push is not None or self.force_driven
 
 
 @dataclass(frozen=True)
