@@ -257,7 +257,31 @@ def build_world(cell: CellSpec, parts: dict[str, Part]) -> tuple[World, dict]:
                 )
         reports[spec.part] = report
     _check_collisions(world, cell)
+    _check_held(world, cell)
     return world, reports
+
+
+def _check_held(world: World, cell: CellSpec) -> None:
+    """Every part the cell puts in the hand (HELD-BY HAND) lies between the
+    fingers at the MANIPULATOR's START (:meth:`World.start_grip_region`), to
+    within the manipulator's ACCURACY: else the hand would carry it from afar."""
+    lo, hi = world.start_grip_region()
+    k = 1.0 / LENGTH_UNITS[cell.unit]
+    u = UNIT_ABBREVIATION[cell.unit]
+    for spec in cell.places:
+        placed = world.parts.get(spec.part)
+        if placed is None or placed.holder != "HAND":
+            continue
+        plo, phi = (np.asarray(b, dtype=float) for b in placed.part.bounds(placed.pose))
+        gap = np.maximum(np.maximum(lo - phi, plo - hi), 0.0)
+        far = float(np.linalg.norm(gap))
+        if far > world.manipulator.accuracy:
+            centre = (lo + hi) / 2.0 * k
+            raise LamaModelError(
+                f"expected {spec.part}, HELD-BY HAND, between the fingers of the hand at its START "
+                f"(around {' '.join(f'{v:.4g}' for v in centre)} {u}), found it {far * k:.4g} {u} from them",
+                spec.span,
+            )
 
 
 def _check_collisions(world: World, cell: CellSpec) -> None:

@@ -1,0 +1,35 @@
+"""A part the cell puts in the hand lies between the fingers at START (LANGUAGE.md 4)."""
+
+import pytest
+
+from lama.constraints.placement import build_world
+from lama.errors import LamaModelError
+from lama.read import loads
+
+CELL = """(UNITS INCH)
+(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))
+(PART BLOCK BLOCK-BODY)
+(MANIPULATOR LITTLE-ROBOT (START (X {x}) (Y 0) (Z 2.8) (R {r}) (G 1.0)))
+(TABLE (X 24) (Y 24))
+(PLACE BLOCK (AT {bx} 0 3) (HELD-BY HAND))
+"""
+
+
+def world(x=0, r=0, bx=0):
+    model = loads(CELL.format(x=x, r=r, bx=bx), "held.lama")
+    return build_world(model.cell, dict(model.parts))[0]
+
+
+def test_a_part_between_the_fingers_is_held():
+    assert world().parts["BLOCK"].holder == "HAND"
+    assert world(x=5, bx=5).parts["BLOCK"].holder == "HAND"
+    assert world(r="(DEGREES 90)").parts["BLOCK"].holder == "HAND"
+
+
+def test_a_held_part_away_from_the_hand_is_refused_at_its_place():
+    with pytest.raises(LamaModelError) as e:
+        world(bx=5)
+    # The block's near face is at 4.5 in, the fingers' inner faces at +-0.5 in.
+    assert e.value.span.line == 6 and "BLOCK" in str(e.value) and "4 in from them" in str(e.value)
+    with pytest.raises(LamaModelError):
+        world(x=-3)  # the hand moved away instead
