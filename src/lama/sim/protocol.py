@@ -52,6 +52,8 @@ Conventions (SI: metres, radians, newtons, newton-metres):
   maximum"): a target past the axis's limit is cut to the limit, and the axis
   stops there (POSITION) if nothing stops it first.  A plain one past its
   limit is refused (:class:`MotionRejected`).
+- Torques (``rx ry rz``, the vise's ``vrx vry vrz``) are newton-metres, with
+  their own emergency bound (:attr:`MotionCommand.torque_bound`).
 """
 
 from __future__ import annotations
@@ -271,26 +273,56 @@ class MotionCommand:
 
     ``comply`` maps an axis that is not moved to the signed force it must hold
     while the others move (WITH (YFORCE = 0.): Y complies, carrying no force).
-    ``emergency_stop`` bounds the magnitude of the wrist's readings and of the
-    moving axes' own: no motion is unguarded (LANGUAGE.md 8).
+    ``comply_range`` maps an axis that is not moved to the signed forces
+    ``(low, high)`` it holds still within and yields only to stay within
+    (WITH (YFORCE < 2): (-2, 2), a force limit; WITH (YFORCE > 2): (2, inf),
+    pressing with at least 2 N toward +y; docs/semantics.md 3).
+    ``emergency_stop`` bounds the magnitude of the wrist's forces and of the
+    moving axes' own readings: no motion is unguarded (LANGUAGE.md 8);
+    ``emergency_torque`` bounds the torques' (newton-metres), see
+    :attr:`torque_bound`.
     """
 
     motions: tuple[AxisMotion, ...]
     emergency_stop: float
     comply: Mapping[str, float] = field(default_factory=dict)
+    comply_range: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    emergency_torque: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "comply", MappingProxyType(dict(self.comply)))
+        object.__setattr__(self, "comply_range",
+                           MappingProxyType({a: (float(lo), float(hi)) for a, (lo, hi) in self.comply_range.items()}))
         if not self.motions:
             raise ValueError("expected at least one axis in a motion")
         axes = [m.axis for m in self.motions]
         if len(set(axes)) != len(axes):
             raise ValueError(f"expected each axis once in a motion, found {axes}")
-        both = set(axes) & set(self.comply)
+        both = set(axes) & (set(self.comply) | set(self.comply_range))
         if both:
             raise ValueError(f"expected an axis either moved or complying, found {sorted(both)} both")
+        twice = set(self.comply) & set(self.comply_range)
+        if twice:
+            raise ValueError(f"expected a complying axis to hold a force or a range, found {sorted(twice)} both")
+        for a, (lo, hi) in self.comply_range.items():
+            if not lo <= hi:
+                raise ValueError(f"expected a range low <= high for {a} to comply within, found ({lo}, {hi})")
         if not self.emergency_stop > 0:
             raise ValueError(f"expected a positive emergency stop, found {self.emergency_stop}")
+        if self.emergency_torque is not None and not self.emergency_torque > 0:
+            raise ValueError(f"expected a positive emergency torque, found {self.emergency_torque}")
+
+    @property
+    def torque_bound(self) -> float:
+        """The emergency stop's bound on the torques' magnitudes (N m):
+        ``emergency_torque``, or, when a caller gives none, the number
+        ``emergency_stop`` itself (the bound before torques had their own)."""
+        return self.emergency_stop if self.emergency_torque is None else self.emergency_torque
+
+    @property
+    def complying(self) -> tuple[str, ...]:
+        """Every axis that complies (to a force or within a range)."""
+        return tuple(self.comply) + tuple(self.comply_range)
 
     @property
     def axes(self) -> tuple[str, ...]:
