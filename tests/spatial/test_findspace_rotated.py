@@ -14,7 +14,8 @@ from scipy.spatial import ConvexHull
 
 from lama.constraints.placement import build_world
 from lama.cli import example_path
-from lama.read import loads
+from lama.errors import LamaUserError
+from lama.read import load, loads
 from lama.spatial.boxes import Box, Interval
 from lama.spatial.findspace_rotated import convex_hull_2d, minkowski_sum, nearest_free_point
 from lama.tolerances import CYLINDER_SAGITTA, OVERLAP_EPS, REGION_EDGE_EPS
@@ -151,3 +152,24 @@ def test_a_crowded_small_table_placement_completes_on_the_table():
         off = np.linalg.norm(np.array(near) * INCH - placed.pose.translation[:2])
         assert reports[name]["distance_to_near_m"] == pytest.approx(off, abs=1e-12)
         assert off >= (8 - 4.59 / 2) * INCH
+
+
+def test_a_rod_end_of_many_pieces_is_placed_around_or_refused_at_its_place(tmp_path):
+    """Fuzz input 19897 of seed 2: the rod's pin end 3.5 in in radius cut by its
+    hole into some ninety convex pieces, each an obstacle footprint for the pin
+    and the piston; the search ends, at the pin's PLACE if it refuses."""
+    parts = example_path("piston", "parts.lama").read_text()
+    parts = parts.replace("(RADIUS 0.134) (LENGTH 0.16) (NAME PIN-END-CYL)", "(RADIUS 3.5) (LENGTH 0.16) (NAME PIN-END-CYL)")
+    (tmp_path / "parts.lama").write_text(parts)
+    cell = example_path("piston", "cell.lama").read_text()
+    (tmp_path / "cell.lama").write_text(cell)
+    model = load(tmp_path / "cell.lama")
+    line = next(n for n, text in enumerate(cell.splitlines(), 1) if text.startswith("(PLACE PISTON-PIN"))
+    try:
+        world, _ = build_world(model.cell, dict(model.parts))
+    except LamaUserError as e:
+        assert (e.span.file, e.span.line, e.span.column) == (str(tmp_path / "cell.lama"), line, 1)
+        assert "ROD" in e.message and "PISTON-PIN" in e.message
+    else:
+        lo, hi = world.parts["PISTON-PIN"].part.bounds(world.parts["PISTON-PIN"].pose)
+        assert np.all(np.abs(lo[:2]) <= 12 * INCH) and np.all(np.abs(hi[:2]) <= 12 * INCH)

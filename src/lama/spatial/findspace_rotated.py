@@ -83,8 +83,8 @@ def minkowski_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     step_b = np.concatenate([[0], np.cumsum(order >= n)])
     ia = np.concatenate([step_a, step_a, step_a, step_a + 1, step_a - 1])
     jb = np.concatenate([step_b, step_b + 1, step_b - 1, step_b, step_b])
-    pairs = np.unique(np.column_stack([(sa + ia) % n, (sb + jb) % m]), axis=0)
-    return convex_hull_2d(a[pairs[:, 0]] + b[pairs[:, 1]])
+    pairs = np.unique(((sa + ia) % n) * m + (sb + jb) % m)
+    return convex_hull_2d(a[pairs // m] + b[pairs % m])
 
 
 def _turning(poly: np.ndarray) -> tuple[int, np.ndarray] | None:
@@ -153,6 +153,10 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
     lows = np.array([ob.min(axis=0) for ob in obstacles]) - thi
     highs = np.array([ob.max(axis=0) for ob in obstacles]) - tlo
     gaps = np.linalg.norm(np.maximum(np.maximum(lows - p, p - highs), 0.0), axis=1)
+    # A grown obstacle that does not reach the rectangle neither blocks nor
+    # shapes a legal point (its edges lie outside): it is never grown.
+    apart = np.any((highs < rlo - ROUNDING_LENGTH) | (lows > rhi + ROUNDING_LENGTH), axis=1)
+    gaps[apart] = np.inf
     reach = float(np.linalg.norm(thi - tlo))
     radius = min(limit, 2.0 * reach)
     # Once the radius takes in the whole rectangle, every obstacle that can
@@ -194,15 +198,16 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
     candidates already), come nearer p than the best so far, reach the region
     and have overlapping bounding boxes.
     """
-    glo = [g.min(axis=0) for g in grown]
-    ghi = [g.max(axis=0) for g in grown]
+    glo = np.array([g.min(axis=0) for g in grown]).reshape(-1, 2)
+    ghi = np.array([g.max(axis=0) for g in grown]).reshape(-1, 2)
 
     def legal(pts: np.ndarray) -> np.ndarray:
         ok = np.all((pts >= rlo - REGION_EDGE_EPS) & (pts <= rhi + REGION_EDGE_EPS), axis=1)
-        for g, lo, hi in zip(grown, glo, ghi):
-            near = ok & np.all((pts >= lo) & (pts <= hi), axis=1)
+        inside = np.all((pts[:, None, :] >= glo[None, :, :]) & (pts[:, None, :] <= ghi[None, :, :]), axis=2)
+        for k in np.nonzero((inside & ok[:, None]).any(axis=0))[0]:
+            near = ok & inside[:, k]
             if near.any():
-                ok[near] = _inside_depth(g, pts[near]) <= OVERLAP_EPS
+                ok[near] = _inside_depth(grown[k], pts[near]) <= OVERLAP_EPS
         return ok
 
     def first_legal(pts: np.ndarray, dist: np.ndarray, order: np.ndarray) -> tuple[float, np.ndarray | None]:
@@ -241,46 +246,70 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
     near_edge = (np.linalg.norm(feet - p, axis=1) < min(best_d, limit)) \
         & np.all((ehi >= rlo) & (elo <= rhi), axis=1)
     idx = np.nonzero(near_edge)[0]
-    groups = [idx[owner[idx] == k] for k in range(len(segments))]
-    groups = [(k, e) for k, e in enumerate(groups) if len(e)]
-    if len(groups) > 1:
-        plo = np.array([elo[e].min(axis=0) for _, e in groups])
-        phi = np.array([ehi[e].max(axis=0) for _, e in groups])
-        touching = np.all((plo[:, None, :] <= phi[None, :, :]) & (phi[:, None, :] >= plo[None, :, :]), axis=2)
-        rows: list[np.ndarray] = []
-        cols: list[np.ndarray] = []
-        points: list[np.ndarray] = []
-        for a, b in zip(*np.nonzero(np.triu(touching, 1))):
-            ea, eb = groups[a][1], groups[b][1]  # ea's indices are all below eb's
-            boxes = np.all((elo[ea][:, None, :] <= ehi[eb][None, :, :])
-                           & (ehi[ea][:, None, :] >= elo[eb][None, :, :]), axis=2)
-            i, j = np.nonzero(boxes)
-            if not len(i):
-                continue
-            i, j = ea[i], eb[j]
-            s0, d0, s1, d1 = starts[i], d[i], starts[j], d[j]
-            denom = d0[:, 0] * d1[:, 1] - d0[:, 1] * d1[:, 0]
-            diff = s1 - s0
-            with np.errstate(divide="ignore", invalid="ignore"):
-                u = (diff[:, 0] * d1[:, 1] - diff[:, 1] * d1[:, 0]) / denom
-                v = (diff[:, 0] * d0[:, 1] - diff[:, 1] * d0[:, 0]) / denom
-            ok = (np.abs(denom) > ROUNDING_AREA) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)
-            if ok.any():
-                rows.append(i[ok])
-                cols.append(j[ok])
-                points.append(s0[ok] + u[ok][:, None] * d0[ok])
-        if points:
-            crossings = np.vstack(points)
-            i, j = np.concatenate(rows), np.concatenate(cols)
-            count += len(crossings)
-            cross_dist = np.linalg.norm(crossings - p, axis=1)
-            # Only a crossing nearer than the best so far can replace it; ties
-            # are taken in the order of the edges' indices.
-            order = np.lexsort((j, i, cross_dist))
-            order = order[cross_dist[order] < best_d]
-            cd, cp = first_legal(crossings, cross_dist, order)
-            if cd < best_d:
-                best_d, best_p = cd, cp
+    rows: list[np.ndarray] = []
+    cols: list[np.ndarray] = []
+    points: list[np.ndarray] = []
+    for bi, bj in _overlapping_pairs(idx, owner, elo, ehi):
+        s0, d0, s1, d1 = starts[bi], d[bi], starts[bj], d[bj]
+        denom = d0[:, 0] * d1[:, 1] - d0[:, 1] * d1[:, 0]
+        diff = s1 - s0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = (diff[:, 0] * d1[:, 1] - diff[:, 1] * d1[:, 0]) / denom
+            v = (diff[:, 0] * d0[:, 1] - diff[:, 1] * d0[:, 0]) / denom
+        ok = (np.abs(denom) > ROUNDING_AREA) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)
+        if ok.any():
+            rows.append(bi[ok])
+            cols.append(bj[ok])
+            points.append(s0[ok] + u[ok][:, None] * d0[ok])
+    if points:
+        crossings = np.vstack(points)
+        i, j = np.concatenate(rows), np.concatenate(cols)
+        count += len(crossings)
+        cross_dist = np.linalg.norm(crossings - p, axis=1)
+        # Only a crossing nearer than the best so far can replace it; ties
+        # are taken in the order of the edges' indices.
+        order = np.lexsort((j, i, cross_dist))
+        order = order[cross_dist[order] < best_d]
+        cd, cp = first_legal(crossings, cross_dist, order)
+        if cd < best_d:
+            best_d, best_p = cd, cp
     if best_p is None:
         return None
     return RotatedFit(best_p, best_d, count)
+
+
+#: Edge pairs crossed at a time (bounds the temporaries' memory).
+_PAIR_BLOCK = 1 << 18
+
+
+def _overlapping_pairs(idx: np.ndarray, owner: np.ndarray, elo: np.ndarray, ehi: np.ndarray):
+    """The pairs ``(i, j)``, ``i < j``, of the edges ``idx`` of different
+    polygons (``owner``) whose bounding boxes (``elo``..``ehi``) overlap, as
+    blocks of two index arrays (at most :data:`_PAIR_BLOCK` pairs looked at a
+    block).
+
+    A sweep along x: sorted by their boxes' left sides, an edge's box overlaps
+    in x those of the edges after it that start before its right side.
+    """
+    if len(idx) < 2:
+        return
+    order = idx[np.argsort(elo[idx, 0], kind="stable")]
+    left = elo[order, 0]
+    ends = np.searchsorted(left, ehi[order, 0], side="right")
+    counts = np.maximum(ends - np.arange(len(order)) - 1, 0)
+    total = np.concatenate([[0], np.cumsum(counts)])
+    at = 0
+    while at < len(order):
+        # The edges from ``at`` whose partners make up about one block.
+        stop = max(at + 1, int(np.searchsorted(total, total[at] + _PAIR_BLOCK, side="right")) - 1)
+        stop = min(stop, len(order))
+        n = counts[at:stop]
+        if n.sum():
+            first = np.repeat(np.arange(at, stop), n)
+            second = first + 1 + np.arange(len(first)) - np.repeat(np.cumsum(n) - n, n)
+            a, b = order[first], order[second]
+            keep = (owner[a] != owner[b]) & (elo[a, 1] <= ehi[b, 1]) & (ehi[a, 1] >= elo[b, 1])
+            a, b = a[keep], b[keep]
+            if len(a):
+                yield np.minimum(a, b), np.maximum(a, b)
+        at = stop
