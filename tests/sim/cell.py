@@ -81,14 +81,15 @@ IN_VISE_CELL = """
 (PLACE JAWED (AT 0 -6 1.52) (HELD-BY HAND))
 """
 
-#: A cell with a corner: a slab tilted 30 degrees (rising to +x, its top through
-#: (-0.05, 0, 0.5866) in) meets a wall whose face is at x = -0.5 in.
+#: A cell with a corner: a slab tilted 30 degrees, rising to +x (its top face's
+#: low edge at x = -0.4830127, z = 0.3366 in; the face rises tan 30 per unit x),
+#: ends on a wall 1 in high whose face is at that edge.
 JAM_CELL = """
 (UNITS INCH)
 (MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001))
 (TABLE (X 24) (Y 24))
-(OBSTACLE RAMP (TYPE RECT) (X 2) (Y 2) (Z 0.2) (AT 0 0 0.5) (ANGLES 0 (DEGREES -30) 0))
-(OBSTACLE WALL (TYPE RECT) (X 0.5) (Y 2) (Z 2) (AT -0.75 0 1))
+(OBSTACLE RAMP (TYPE RECT) (X 1) (Y 2) (Z 0.2) (AT 0 0 0.5) (ANGLES 0 (DEGREES -30) 0))
+(OBSTACLE WALL (TYPE RECT) (X 0.5) (Y 2) (Z 1) (AT -0.7330127 0 0.5))
 """
 
 

@@ -305,3 +305,35 @@ def test_the_jaws_clamp_a_part_the_hand_holds_and_keep_it_when_the_hand_lets_go(
     assert jawed.holder == "VISE"
     assert jawed.pose.translation[2] == tol.near(1.52 * INCH, tol.contact)
     assert b.forces().vg == tol.near(10.0, tol.overshoot_grip + tol.grip_noise)
+
+
+# --- forces at a jam, and the reading after a motion ------------------------------------------
+
+
+@every_backend
+def test_at_a_jam_the_force_rises_on_the_driven_axis_and_the_complying_one_holds_its_own(make):
+    # The closed fingers come down on a 30 degree incline (JAM_CELL), X complying:
+    # a frictionless hand slides down it into the wall at its foot and jams
+    # there, a physical one may stick on the incline.  Either way Z, driven,
+    # pushes to its 5 N, and X, holding 0, reads 0 (not the incline's share).
+    tol = make.promises
+    b, r = run_in(make, JAM_CELL, "(CHANGE Z BY -0.2 WITH (AND (ZFORCE = 5) (XFORCE = 0)))\n(GETHF ZFORCE)",
+                  X=-0.1, Y=0, Z=0.75, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE
+    assert abs(rec.result.forces.z) == tol.tripped(5.0, tol.overshoot_guarded) and rec.result.forces.z < 0
+    assert rec.result.forces.x == tol.near(0.0, tol.comply)
+    assert r.value.si == tol.near(rec.result.forces.z, tol.noise)  # GETHF reads what the motion ended with
+
+
+@every_backend
+def test_after_an_emergency_stop_the_reading_is_the_one_the_motion_ended_with(make):
+    # Driven into the wall (its face at x = -3.75 in) with Y and Z complying, the
+    # hand is stopped by the emergency stop: GETHF reads what the trace records.
+    tol = make.promises
+    b, r = run(make, "(CHANGE X BY -1 WITH (AND (YFORCE = 0) (ZFORCE = 0)))\n(GETHF XFORCE)", X=-3, Z=1, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE
+    assert abs(rec.result.forces.x) == tol.tripped(20.0, tol.overshoot_guarded)
+    assert r.value.si == tol.near(rec.result.forces.x, tol.noise)
+    assert b.forces().x == tol.near(rec.result.forces.x, tol.noise)

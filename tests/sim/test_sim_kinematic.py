@@ -15,7 +15,7 @@ from lama.sim.start import nominal_start
 
 def KinematicBackend(world, start):  # noqa: N802 - the backend on the cell exactly as declared
     return build_backend("kinematic", nominal_start(world, start))
-from lama.sim.kinematic.compliance import compliant_velocity, stop_force
+from lama.sim.kinematic.compliance import compliant_velocity, jam_wrench, stop_force
 from lama.sim.protocol import (
     AxisMotion,
     Forces,
@@ -200,3 +200,21 @@ def test_an_oblique_stop_pushes_along_the_faces_normal():
     assert f.x == pytest.approx(4 * 0.27801385095378)
     assert f.z == pytest.approx(-f.x / math.tan(math.radians(20)), rel=1e-6)
     assert f.y == 0.0
+
+
+def test_a_jams_force_rises_on_the_driven_axis_and_spares_the_complying_ones():
+    # Z driven down into a corner of a 30 degree incline (normal toward the hand
+    # (-sin 30, 0, cos 30)) and a wall (+x), X complying: the contacts share the
+    # force so that X carries none; the hand reads its push on Z, -1 per unit.
+    s, c = math.sin(math.radians(30)), math.cos(math.radians(30))
+    point = np.array([0.0, 0.0, -0.01])
+    rows = [-np.concatenate([n, np.cross(point, n)]) for n in (np.array([-s, 0.0, c]), np.array([1.0, 0.0, 0.0]))]
+    jam = jam_wrench(rows, np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), [0])
+    assert jam[2] == pytest.approx(-1.0) and jam[0] == 0.0
+    # With X held instead, the least forces are the incline's alone: X reads its share
+    # (the hand presses the incline down and toward +x).
+    held = jam_wrench(rows, np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), [])
+    assert held[2] == pytest.approx(-1.0) and held[0] == pytest.approx(s / c, rel=1e-6)
+    # A contact that cannot resist the drive (a floor under a sideways motion) holds nothing.
+    floor = [-np.concatenate([np.array([0.0, 0.0, 1.0]), np.zeros(3)])]
+    assert jam_wrench(floor, np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]), []) is None

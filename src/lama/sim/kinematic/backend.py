@@ -19,7 +19,7 @@ import numpy as np
 from lama.errors import LamaModelError
 from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.geometry.primitives import Cuboid
-from lama.sim.kinematic.compliance import compliant_velocity, stop_force
+from lama.sim.kinematic.compliance import JAM_RESIDUAL, compliant_velocity, jam_wrench, stop_force
 from lama.sim.physics.constants import CLAMP_FORCE, GRIP_FORCE
 from lama.sim.kinematic.contact import (
     CONTACT_GAP,
@@ -506,7 +506,8 @@ class KinematicBackend(ManipulatorViews):
         forces = base
         squeezed = self._squeezed(scene, pushed, contacts) if gripping and dg < 0 else []
         if blocked:
-            coeffs = self._hand_coefficients(scene, contacts, u + state["a"], w, dg, origin + moved, H, bool(squeezed))
+            free = [c for c in compliant if not self._limit_walls({c: 0.0}, q0, moved)]
+            coeffs = self._hand_coefficients(scene, contacts, u, w, dg, origin + moved, H, bool(squeezed), free)
             lam, forces = stop_force(base, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, emergency)
             termination = Termination.FORCE if lam is not None else Termination.TIME
         # --- the new state --------------------------------------------------------------------
@@ -654,8 +655,12 @@ class KinematicBackend(ManipulatorViews):
                 walls.append(n)
         return walls
 
-    def _hand_coefficients(self, scene: Scene, contacts, v, w, dg, origin, H, squeezing: bool) -> dict[str, float]:
-        """How each reading grows per unit of the rising contact force at a stop."""
+    def _hand_coefficients(self, scene: Scene, contacts, v, w, dg, origin, H, squeezing: bool,
+                           comply=()) -> dict[str, float]:
+        """How each reading grows per unit of the rising contact force at a stop: the
+        grip's squeeze on what it closes on; the hand's jam
+        (:func:`~lama.sim.kinematic.compliance.jam_wrench`: ``v``, ``w`` the driven
+        axes' velocity, ``comply`` the wrench components of the complying axes)."""
         blocking = [c for c in contacts if scene.approach(c) > 0.0] or list(contacts)
         coeffs: dict[str, float] = {}
         if dg != 0.0:
@@ -664,6 +669,19 @@ class KinematicBackend(ManipulatorViews):
                 coeffs["g"] = 1.0 if dg < 0 else -1.0
                 if not v.any():
                     return coeffs
+        if not (v.any() or w.any()):
+            return coeffs
+        touching = [c for c in contacts if c.mover.group == H]
+        rows = [-np.concatenate([c.normal, np.cross(c.point - origin, c.normal)]) for c in touching]
+        drive = np.array([v[0], v[1], v[2], 0.0, 0.0, w[2]])
+        jam = jam_wrench(rows, drive, sorted(comply))
+        if jam is not None:
+            for k, val in zip(("x", "y", "z", "rx", "ry", "rz"), jam):
+                if abs(val) > JAM_RESIDUAL:
+                    coeffs[k] = coeffs.get(k, 0.0) + float(val)
+            return coeffs
+        # No contact forces hold it so (a jam the events bound found, not a
+        # contact): the force along the blocking contacts' normals.
         if w.any() and not v.any():
             coeffs["rz"] = 1.0 if w[2] > 0 else -1.0
             return coeffs

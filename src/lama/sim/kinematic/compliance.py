@@ -3,6 +3,8 @@
 :func:`compliant_velocity`: the least velocity over the complying axes that
 keeps every touching contact from closing, a small quadratic programme solved
 exactly by active sets (:mod:`lama.sim.kinematic`, "Compliance").
+:func:`jam_wrench`: the reading per unit force at a jam (the driven axes
+resisted, the complying ones at their commanded force).
 :func:`stop_force`: the least magnitude of a rising contact force at which a
 blocked motion ends (its WHILE test, its WITH push, the emergency stop), and
 the readings there (:mod:`lama.sim.kinematic`, "Quasi-static force"; thesis
@@ -11,10 +13,12 @@ V.3.2).
 from __future__ import annotations
 
 from dataclasses import replace
+import math
 from itertools import combinations
 from typing import Mapping
 
 import numpy as np
+from scipy.optimize import nnls
 
 from lama.sim.protocol import FORCE_EQ_TOL, FORCE_FIELDS, Condition, Forces, thresholds
 from lama.tolerances import COMPLIANCE_EPS, DIRECTION_EPS, STOP_FORCE_NUDGE
@@ -22,6 +26,12 @@ from lama.tolerances import COMPLIANCE_EPS, DIRECTION_EPS, STOP_FORCE_NUDGE
 #: The servo's largest force (newtons) or torque (newton-metres): a stalled
 #: motion whose tests never trip ends by TIME at this reading.
 MAX_FORCE = 50.0
+#: The jam's contact forces (:func:`jam_wrench`): the ridge (relative to the
+#: unit-scaled equations) that picks the least forces among those that hold the
+#: motion, and the residual within which they hold it (the ridge's own bias on
+#: a unit equation is about the ridge times the forces, far below this).
+JAM_RIDGE = 1e-10
+JAM_RESIDUAL = 1e-6
 
 
 def compliant_velocity(u: np.ndarray, axes: list[int], walls: list[np.ndarray]) -> np.ndarray | None:
@@ -50,6 +60,57 @@ def compliant_velocity(u: np.ndarray, axes: list[int], walls: list[np.ndarray]) 
                 if best is None or float(a @ a) < float(best @ best):
                     best = a
     return best
+
+
+def jam_wrench(rows: list[np.ndarray], drive: np.ndarray, comply: list[int]) -> np.ndarray | None:
+    """The reading at a jam per unit of its rising force, or None when the contacts
+    cannot hold the motion so.
+
+    ``rows``: each touching contact's reading per unit of its (compressive)
+    force, the wrench the hand exerts (fx fy fz tx ty tz about the hand's
+    origin); ``drive``: the driven axes' velocity over the same components (the
+    power row); ``comply``: the components whose axes comply.  The contact
+    forces ``l >= 0`` are the least that hold the complying axes at their
+    commanded force (their components 0: what they hold besides is the base's)
+    and resist the drive with unit power, ``sum l_i rows_i . drive = 1`` (a
+    non-negative least-squares problem, each equation scaled to unit norm, with a
+    ridge of :data:`JAM_RIDGE` picking the least forces where several hold it).
+    The reading is scaled so that the largest driven component is 1: the force
+    rises on the driven axes, the complying ones stay at their commanded force,
+    the held ones (neither) carry what the contacts put on them.  By Farkas's
+    lemma such forces exist whenever no complying velocity frees the motion
+    (:func:`compliant_velocity` found none), as at a jam.
+    """
+    if not rows:
+        return None
+    norm = float(np.linalg.norm(drive))
+    if norm == 0.0:
+        return None
+    M = np.array(rows, dtype=float).T  # 6 x m
+    eqs = [M[c] for c in comply] + [(drive / norm) @ M]
+    rhs = [0.0] * len(comply) + [1.0]
+    A, b = [], []
+    for row, r in zip(eqs, rhs):
+        scale = float(np.linalg.norm(row))
+        if scale == 0.0:
+            if r != 0.0:
+                return None
+            continue
+        A.append(row / scale)
+        b.append(r / scale)
+    A = np.array(A)
+    m = A.shape[1]
+    lam, _res = nnls(np.vstack([A, math.sqrt(JAM_RIDGE) * np.eye(m)]), np.concatenate([b, np.zeros(m)]))
+    if np.max(np.abs(A @ lam - np.array(b))) > JAM_RESIDUAL:
+        return None
+    wrench = M @ lam
+    driven = [k for k in range(6) if drive[k] != 0.0]
+    top = max(abs(float(wrench[k])) for k in driven)
+    if top <= 0.0:
+        return None
+    out = wrench / top
+    out[list(comply)] = 0.0
+    return out
 
 
 # --- the guard as the force rises ---------------------------------------------------------
