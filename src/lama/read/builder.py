@@ -18,6 +18,7 @@ from types import MappingProxyType
 from typing import Callable, Mapping
 
 from lama.errors import LamaModelError, LamaUserError, SourceSpan
+from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame
 from lama.geometry.links import LinkRelation, solve_link
 from lama.geometry.parts import Part, Resolved, resolve
@@ -227,7 +228,7 @@ class _Builder:
             link = self.links[name]
             frame = link.frame @ frame
             if name in seen:  # defensive: LINK rejects cycles
-                raise LamaModelError(f"the links through {name} form a cycle")
+                raise LamaModelError(f"expected LINKs without a cycle, found one through {name}", link.span)
             seen.add(name)
             name = link.parent
         return name, frame
@@ -236,7 +237,11 @@ class _Builder:
         if name not in self.symbolic:
             return
         if name in _stack:
-            raise LamaModelError(f"the symbolic links of {' -> '.join(_stack + (name,))} depend on each other in a cycle")
+            raise LamaModelError(
+                f"expected symbolic links that do not depend on each other in a cycle, found "
+                f"{' -> '.join(_stack + (name,))}",
+                self.symbolic[name][0][1].span,
+            )
         entries = self.symbolic[name]
         prim = self.objects[name].primitive
         relations = []
@@ -286,6 +291,14 @@ class _Builder:
                 f"expected every object to be a member of a PART, found {names} in none", loose[0].span
             )
         top = tuple(name for name in self.parts if name not in self.member_of)
+        for name in top:
+            # Everything that handles a part (FINDSPACE, collisions, grasping,
+            # physics) works on its convex pieces: a part of none is no solid.
+            if not decompose(self.parts[name]).pieces:
+                raise LamaModelError(
+                    f"expected the PART {name} to have material once its holes are cut, found none",
+                    self.part_spans.get(name),
+                )
         for name in top:
             root = self.parts[name].root
             if root in self.links:
