@@ -407,3 +407,29 @@ def test_simult_axes_move_together_and_a_steady_squeeze_does_not_trip_the_emerge
     # Closing the grip further watches its own squeeze: the emergency stop ends it.
     res = b.execute(MotionCommand((AxisMotion("G", -0.05 * INCH),), emergency_stop=20.0))
     assert res.termination is Termination.FORCE and res.forces.g >= 20.0
+
+
+def test_gethf_after_the_pin_bottoms_out_reads_the_force_the_trace_records(inoue):
+    # Issue 10: the pin driven to the bottom of its hole by a WITH whose X is
+    # plain stops at the 20 N emergency stop; GETHF XFORCE read 0.15 N (the
+    # contact relaxed) while the trace recorded 20.3 N.  Both are now the
+    # reading the motion ended with; Y and Z, complying, carry about nothing.
+    from lama.llama import read_program, run_program
+
+    world, start = inoue
+    b = physics(world, seed=3, start=start, sampling=NOMINAL)
+    program = ("(CHANGE X BY 0.45 WHILE (XFORCE < 1))\n(CHANGE X BY 0.2 WITH (AND (YFORCE = 0.) (ZFORCE = 0.)))\n"
+               "(GETHF XFORCE)")
+    r = run_program(read_program(program, "bottom.llama"), b)
+    enter, bottom = r.trace
+    f = bottom.result.forces
+    assert enter.result.termination is Termination.POSITION and bottom.result.termination is Termination.FORCE
+    assert tip(b)[0] - FACE_X == pytest.approx(0.4 * INCH, abs=5e-6)  # at the bottom
+    assert 20.0 <= f.x < 21.0
+    assert r.value.si == f.x and b.forces() == f
+    assert abs(f.y) < 0.3 and abs(f.z) < 0.3
+    # The next motion starts from the contact at rest: a guard on XFORCE below
+    # the stop's 20 N lets the pin back out.
+    back = b.execute(MotionCommand((AxisMotion("X", -0.05 * INCH, guard=ForceTest("XFORCE", "<", 5.0)),),
+                                   emergency_stop=20.0))
+    assert back.termination is Termination.POSITION

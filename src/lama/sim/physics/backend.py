@@ -144,6 +144,7 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         self._trace: list[TickSample] = []
         self._setpoint = {a: true_start[a] for a in AXES}
         self._forces = Forces()
+        self._settle_pending = False
         self._peak = dict.fromkeys(Forces.__slots__, 0.0)
         self._start_grasps(true_world, true_start)
         self._check_clear()

@@ -50,10 +50,11 @@ STALL_TIME = 0.25
 #: The longest any motion runs, seconds of simulated time (then TIME).
 MAX_MOTION_TIME = 60.0
 #: After a motion stopped on a contact (FORCE, TIME) the axes hold where they
-#: stopped for this long (seconds) while the contact force relaxes, so that the
-#: next motion's tests start from the reading at rest, not from the one that
-#: stopped this motion (which MotionResult.forces reports); a push that reached
-#: its force goes on pushing meanwhile (module notes).
+#: stopped for this long (seconds) at the next motion's start, while the contact
+#: force relaxes, so that its tests start from the reading at rest, not from the
+#: one that stopped the last motion (which MotionResult.forces and GETHF
+#: report); a push that reached its force goes on pushing meanwhile (module
+#: notes of lama.sim.physics.controller).
 STOP_SETTLE_TIME = 0.02
 #: The radius (metres) that turns a rotation into a length: the RESOLUTION of
 #: R and VRY is the manipulator's over it, and rotation speeds are per it.

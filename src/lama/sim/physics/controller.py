@@ -14,9 +14,20 @@ ten physics steps a tick:
   (a saturated amplifier).
 - *Guarded motions* (WHILE): the tests are evaluated on every tick's reading;
   the motion stops on the first tick a test fails (FORCE), and each stopped
-  axis then holds where it is, for :data:`STOP_SETTLE_TIME` while the contact
-  relaxes.  The emergency stop bounds the wrist's readings and those of the
-  axes the motion moves (a grip's steady squeeze does not stop a hand motion).
+  axis then holds where it is.  The emergency stop bounds the wrist's forces
+  and those of the axes the motion moves (a grip's steady squeeze does not stop
+  a hand motion), and the wrist's torques (and VRY's, when it moves) by the
+  command's own torque bound (:attr:`lama.sim.protocol.MotionCommand.torque_bound`).
+- *The reading after a motion* is the one it ended with (GETHF reads what the
+  trace records, docs/semantics.md 7).  The contact a stop (FORCE, TIME) left
+  relaxes at the start of the next motion (or of a :meth:`Controller.wait`):
+  every axis holds for :data:`STOP_SETTLE_TIME`, counted in that motion's
+  duration, so that its tests start from the reading at rest.
+- *Reach* (docs/semantics.md 8): a guarded, pushing or force-driven axis
+  motion (:attr:`lama.sim.protocol.AxisMotion.distance_is_maximum`) whose
+  target lies past the axis's limit goes to the limit and ends there by
+  POSITION if nothing stops it first; a plain one is refused; G and VG are
+  clamped to their range.
 - *Force-driven pushes* (WITH on the axis's own force): the axis moves toward
   its maximum displacement (or its limit) and stops by FORCE on the first tick
   the magnitude of its force reaches the push force.  It then holds its set
@@ -29,8 +40,11 @@ ten physics steps a tick:
   servoed to its force by admittance: its set point moves at
   ``-K (reading - f)`` (:data:`ADMITTANCE_TRANSLATION`,
   :data:`ADMITTANCE_ROTATION`), at most :data:`COMPLY_MAX_SPEED`, with a
-  deadband of :data:`COMPLY_DEADBAND` (:data:`COMPLY_DEADBAND_TORQUE`).  X, Y, Z and R
-  may comply, with hand motions and with vise motions alike.
+  deadband of :data:`COMPLY_DEADBAND` (:data:`COMPLY_DEADBAND_TORQUE`).  An
+  axis told to stay within a range of forces (``comply_range``: WITH (YFORCE
+  < f), (YFORCE > f)) moves the same way by its force's excess over the range,
+  and holds still inside it.  X, Y, Z and R may comply, with hand motions and
+  with vise motions alike.
 - *SIMULT*: the axes move together, each at its own speed (the Little Robot's
   axes are servoed independently, thesis V.1.3); the motion ends when every axis
   has reached its target (POSITION) or on the first test that ends it.
@@ -180,22 +194,36 @@ class Controller:
     _setpoint: dict[str, float]
     _forces: Forces
     _trace: list[TickSample]
+    #: Whether the last motion stopped on a contact that relaxes at the next
+    #: motion's start (:meth:`_relax`).
+    _settle_pending: bool
 
     # --- a motion -------------------------------------------------------------------------------------
     def execute(self, command: MotionCommand) -> MotionResult:
-        drives, guard = self._plan(command)
-        comply = dict(command.comply)
-        for axis in comply:
+        self._plan(command)  # a refusal comes before anything happens
+        for axis in command.complying:
             if axis not in ("X", "Y", "Z", "R") or axis not in self._axes:
                 raise MotionRejected(f"the physical backend complies along X, Y, Z and R, found {axis}", axis)
-        emergency = command.emergency_stop
-        # The emergency stop bounds the wrist's readings and the moving axes' own
-        # (a grip's steady squeeze does not stop a hand motion).
-        watched = ("x", "y", "z", "rx", "ry", "rz") + tuple(AXIS_FIELD[a] for a in drives if a in ("G", "VRY", "VG"))
+        t0 = self._time
+        self._relax()
+        drives, guard = self._plan(command)
+        # Each complying axis's range of signed forces: (f, f) to hold f.
+        comply = {a: (f, f) for a, f in command.comply.items()}
+        comply.update(command.comply_range)
+        # The emergency stop bounds the wrist's forces and torques and the moving
+        # axes' own readings (a grip's steady squeeze does not stop a hand motion);
+        # the torques (and the vise's VRY) by the command's torque bound.
+        forces_watched = ("x", "y", "z") + tuple(AXIS_FIELD[a] for a in drives if a in GRIPS)
+        torques_watched = ("rx", "ry", "rz") + (("vry",) if "VRY" in drives else ())
+        emergency, torque_bound = command.emergency_stop, command.torque_bound
+
+        def over(reading: Forces) -> bool:
+            return _over(reading, forces_watched, emergency) or _over(reading, torques_watched, torque_bound)
+
         now = self._read()
-        if _over(now, watched, emergency) or (guard is not None and not guard.holds(now)):
+        if over(now) or (guard is not None and not guard.holds(now)):
             self._forces = now
-            return MotionResult(Termination.FORCE, {}, now, 0.0, self._contact_names())
+            return MotionResult(Termination.FORCE, {}, now, self._time - t0, self._contact_names())
         if "G" in drives and drives["G"].target > self.true_position("G"):
             self._release()
         if "VG" in drives and drives["VG"].target > self.true_position("VG"):
@@ -203,7 +231,6 @@ class Controller:
                 self._clamp(name, False)
             self._clamped = set()
         before = {a: self.position(a) for a in self._axes if a in self._limits}
-        t0 = self._time
         guarded = guard is not None or bool(comply) or any(dv.push is not None for dv in drives.values())
         for dv in drives.values():
             dv.speed = self._speed(dv.axis, guarded)
@@ -225,14 +252,14 @@ class Controller:
         for _tick in range(max_ticks):
             for dv in drives.values():
                 self._advance(dv)
-            for axis, f in comply.items():
-                self._comply(axis, f, reading)
+            for axis, band in comply.items():
+                self._comply(axis, band, reading)
             self._tick()
             reading = self._read()
             if record:
                 self._trace.append(TickSample(self._time, {a: self.true_position(a) for a in AXES}, reading,
                                               self._contact_names()))
-            if _over(reading, watched, emergency):
+            if over(reading):
                 termination = Termination.FORCE
                 break
             if guard is not None and not guard.holds(reading):
@@ -254,14 +281,28 @@ class Controller:
         else:
             termination = Termination.TIME
         self._finish(drives, comply, termination, pushed)
-        if termination is not Termination.POSITION:
-            for _ in range(int(round(STOP_SETTLE_TIME / CONTROL_PERIOD))):
-                self._tick()
         self._update_holds()
-        self._forces = self._read() if termination is not Termination.POSITION else reading
+        # The reading the motion ended with is the reading after it (the
+        # protocol's convention): the contact relaxes at the next motion's start.
+        self._forces = reading
+        self._settle_pending = termination is not Termination.POSITION
         after = {a: self.position(a) for a in self._axes if a in self._limits}
         displacements = {a: after[a] - before[a] for a in after if (a in drives or a in comply) and after[a] != before[a]}
         return MotionResult(termination, displacements, reading, self._time - t0, self._contact_names())
+
+    def _relax(self) -> None:
+        """After a motion that stopped on a contact (FORCE, TIME), hold every axis
+        for :data:`STOP_SETTLE_TIME` while the contact relaxes, so that the next
+        motion's tests start from the reading at rest, not from the one that
+        stopped the last (a push that reached its force goes on pushing
+        meanwhile): done at the next motion's start (or a wait), so that the
+        reading after a motion is the one it ended with."""
+        if not self._settle_pending:
+            return
+        self._settle_pending = False
+        for _ in range(int(round(STOP_SETTLE_TIME / CONTROL_PERIOD))):
+            self._tick()
+        self._update_holds()
 
     def _plan(self, command: MotionCommand):
         drives: dict[str, _Drive] = {}
@@ -279,7 +320,9 @@ class Controller:
             else:
                 goal = q + mo.displacement
                 if not lo - LENGTH_EPS <= goal <= hi + LENGTH_EPS:
-                    if axis in GRIPS:
+                    if axis in GRIPS or mo.distance_is_maximum:
+                        # A grip closes (opens) fully; a guarded or force-driven
+                        # motion's distance is a maximum: it stops at the limit.
                         goal = min(max(goal, lo), hi)
                     else:
                         raise MotionRejected(
@@ -335,15 +378,19 @@ class Controller:
         s = min(max(s, actual - lim), actual + lim)
         self._setpoint[dv.axis] = s
 
-    def _comply(self, axis: str, f: float, reading: Forces) -> None:
-        """One tick of admittance: move the set point to bring the axis's force to ``f``."""
+    def _comply(self, axis: str, band: tuple[float, float], reading: Forces) -> None:
+        """One tick of admittance: move the set point to bring the axis's signed
+        force into ``band`` (low, high): to f for (f, f); a force inside the band
+        does not move the axis, one outside it moves it by its excess."""
+        lo, hi = band
         if axis == "R":
-            e = reading.rz - f
+            e = reading.rz - min(max(reading.rz, lo), hi)
             e = math.copysign(max(abs(e) - COMPLY_DEADBAND_TORQUE, 0.0), e)
             v = -ADMITTANCE_ROTATION * e
             vmax = COMPLY_MAX_SPEED / ROTATION_RADIUS
         else:
-            e = reading.of_axis(axis) - f
+            f = reading.of_axis(axis)
+            e = f - min(max(f, lo), hi)
             e = math.copysign(max(abs(e) - COMPLY_DEADBAND, 0.0), e)
             v = -ADMITTANCE_TRANSLATION * e
             vmax = COMPLY_MAX_SPEED
@@ -360,7 +407,7 @@ class Controller:
         tol = POSITION_FRACTION * self._resolution(dv.axis)
         return abs(self.true_position(dv.axis) - dv.target) <= tol
 
-    def _finish(self, drives: Mapping[str, _Drive], comply: Mapping[str, float], termination: Termination,
+    def _finish(self, drives: Mapping[str, _Drive], comply: Mapping[str, tuple[float, float]], termination: Termination,
                 pushed: bool = False) -> None:
         """After a motion every hand axis holds where it is; a grip (or the vise's
         jaws) stopped on something keeps squeezing; when a push ended the motion
@@ -397,6 +444,7 @@ class Controller:
     # --- running without a motion -------------------------------------------------------------------
     def wait(self, seconds: float) -> Forces:
         """Let time pass with every axis holding (the thesis's WAIT); the reading after."""
+        self._relax()
         for _ in range(max(0, int(round(seconds / CONTROL_PERIOD)))):
             self._tick()
         self._update_holds()

@@ -1,0 +1,145 @@
+"""docs/semantics.md, case by case, on every backend.
+
+Each case runs on the backends of :data:`tests.sim.cell.BACKENDS` (the same
+programs, the same checks, each answer held to what that backend promises,
+:class:`tests.sim.cell.Promises`), as tests/sim/test_sim_behaviour.py does.
+Where the kinematic backend does not yet do what the semantics says, its case
+is marked ``xfail(strict=True)`` with the reason, so that it turns into a
+failure (to unmark) the day it does.  The cell is this module's own: a block,
+a wall and a reach that ends 1.5 in above the table, so that a motion past the
+reach meets its limit within a few tenths of an inch.
+"""
+
+import math
+from functools import lru_cache
+
+import pytest
+
+from lama.constraints.placement import build_world
+from lama.llama import LlamaRuntimeError, read_program, run_program
+from lama.read import loads
+from lama.sim.protocol import Termination
+
+from .cell import BACKENDS, INCH, inches
+
+PREAMBLE = "(SETQ DETECT-CONTACT (OUNCE 4))\n"
+OUNCE = 0.27801385095378
+
+CELL = """
+(UNITS INCH)
+(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))
+(PART BLOCK BLOCK-BODY)
+(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005) (RESOLUTION 0.001) (REACH (-6 -6 0) (6 6 1.5)))
+(TABLE (X 24) (Y 24))
+(VISE (AT 0 -5) (JAW-LENGTH 1.5) (MAX-OPENING 2.0))
+(PLACE BLOCK (AT 0 0 0.4))
+(OBSTACLE WALL (TYPE RECT) (X 0.5) (Y 4) (Z 2) (AT -4 0 1))
+"""
+#: The reach's top (the hand's origin, between the fingertips), the block's top.
+REACH_TOP = 1.5 * INCH
+BLOCK_TOP = 0.8 * INCH
+
+
+@lru_cache(maxsize=1)
+def world():
+    model = loads(CELL, "semantics.lama")
+    w, _ = build_world(model.cell, dict(model.parts))
+    return w
+
+
+def backends(kinematic_fails: str | None = None):
+    """Parametrize over :data:`BACKENDS`; ``kinematic_fails``: why the kinematic
+    backend does not do this yet (its case is then a strict xfail)."""
+    params = []
+    for p in BACKENDS:
+        marks = tuple(p.marks)
+        if kinematic_fails is not None and p.id == "kinematic":
+            marks += (pytest.mark.xfail(strict=True, reason=kinematic_fails),)
+        params.append(pytest.param(*p.values, id=p.id, marks=marks))
+    return pytest.mark.parametrize("make", params)
+
+
+def run(make, program, **start):
+    backend = make(world(), inches(**start))
+    result = run_program(read_program(PREAMBLE + program, "semantics.llama"), backend)
+    return backend, result
+
+
+# --- 7. the reading after a motion, forces at a stop and at a jam ------------------------------------
+
+
+@backends()
+def test_after_an_emergency_stop_gethf_reads_the_reading_the_trace_records(make):
+    # Down onto the block's top with X and Y complying: the 20 N emergency stop
+    # ends it, on Z, the driven axis; X and Y carry nothing (docs/semantics.md 7).
+    tol = make.promises
+    b, r = run(make, "(CHANGE Z BY -0.5 WITH (AND (XFORCE = 0) (YFORCE = 0)))\n(GETHF ZFORCE)", Z=1, G=0)
+    (rec,) = r.trace
+    f = rec.result.forces
+    assert rec.result.termination is Termination.FORCE
+    assert abs(f.z) == tol.tripped(20.0, tol.overshoot_guarded) and f.z < 0
+    assert (f.x, f.y) == (tol.near(0.0, tol.comply), tol.near(0.0, tol.comply))
+    assert r.value.si == f.z  # GETHF reads what the trace records, exactly
+    assert b.forces() == f
+    assert b.position("Z") == tol.near(BLOCK_TOP, tol.contact + tol.compliance * 20.0)
+
+
+@backends()
+def test_at_a_jam_the_force_sits_on_the_driven_axis_and_a_pressing_axis_reads_its_force(make):
+    # X driven into the wall, Z pressing the table with 2 N; the emergency stop
+    # lies beyond what the arm can push, so X stalls: TIME, with X at its servo's
+    # limit and Z still at its 2 N; GETHF ZFORCE reads that same 2 N.
+    tol = make.promises
+    program = "(SETQ EMERGENCY-STOP (NEWTON 1000))\n(CHANGE X BY -0.5 WITH (ZFORCE = (NEWTON -2)))\n(GETHF ZFORCE)"
+    b, r = run(make, program, X=-3, Z=0.02, G=0)
+    (rec,) = r.trace
+    f = rec.result.forces
+    assert rec.result.termination is Termination.TIME
+    assert f.x < -20.0  # the driven axis, toward -x, at its servo's limit
+    assert f.z == tol.near(-2.0, tol.comply)
+    assert r.value.si == f.z
+    assert b.position("X") == tol.near((-3.75 + 0.5) * INCH, tol.contact + tol.compliance * abs(f.x))
+
+
+# --- 8. motions past the reach -------------------------------------------------------------------------
+
+
+@backends(kinematic_fails="the kinematic backend refuses a guarded motion whose maximum lies past the reach")
+def test_a_guarded_motion_past_the_reach_stops_at_its_contact(make):
+    tol = make.promises
+    b, r = run(make, "(CHANGE Z BY -30 WHILE (ZFORCE < DETECT-CONTACT))\n(CONTACT? Z -30 0)", Z=1, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE and r.value is True
+    assert b.position("Z") == tol.near(BLOCK_TOP, tol.contact)
+
+
+@backends(kinematic_fails="the kinematic backend refuses a guarded motion whose maximum lies past the reach")
+def test_a_guarded_motion_past_the_reach_that_meets_nothing_ends_at_the_limit_by_position(make):
+    tol = make.promises
+    b, r = run(make, "(CHANGE Z BY 5 WHILE (ZFORCE < DETECT-CONTACT))\n(CONTACT? Z 0 5)", Z=1.3, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.POSITION and r.value is False
+    assert b.position("Z") == tol.near(REACH_TOP, tol.position)
+    assert rec.result.displacement("Z") == tol.near(0.2 * INCH, tol.position)
+
+
+@backends(kinematic_fails="the kinematic backend refuses a force-driven motion whose maximum lies past the reach")
+def test_a_force_driven_push_past_the_reach_stops_at_its_force(make):
+    tol = make.promises
+    b, r = run(make, "(CHANGE X BY -30 WITH (XFORCE = (NEWTON 3)))", X=-3, Z=1, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE
+    assert abs(rec.result.forces.x) == tol.tripped(3.0, tol.overshoot_guarded)
+    assert b.position("X") == tol.near((-3.75 + 0.5) * INCH, tol.contact)
+
+
+@backends()
+def test_a_plain_motion_past_the_reach_is_refused_before_it_moves(make):
+    tol = make.promises
+    b = make(world(), inches(Z=1.3, G=0))
+    with pytest.raises(LlamaRuntimeError) as info:
+        run_program(read_program(PREAMBLE + "(CHANGE Z BY 5)", "semantics.llama"), b)
+    assert (info.value.span.line, info.value.span.column) == (2, 1)
+    assert "expected Z to stay within 0..1.5 in, found a target of 6.3 in" in info.value.message
+    assert info.value.trace == ()
+    assert b.position("Z") == tol.near(1.3 * INCH, tol.position)
