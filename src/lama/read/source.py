@@ -4,8 +4,9 @@ Both languages read their files here (``.lama`` files and their INCLUDEs,
 :mod:`lama.read.model`; LLAMA programs, :mod:`lama.llama.reader`), so a
 missing file, a directory, a file without permission and one that is not
 UTF-8 all end the same way: a :class:`lama.errors.LamaUserError` (of the
-caller's class) naming the path; for bytes that are not UTF-8, at their line
-and column.  A UTF-8 byte order mark at the start is skipped.
+caller's class) naming the path, at the place that named it (an INCLUDE) or
+at the file itself (line 1, column 1); for bytes that are not UTF-8, at their
+line and column.  A UTF-8 byte order mark at the start is skipped.
 """
 
 from __future__ import annotations
@@ -22,11 +23,13 @@ def read_source(path: str | os.PathLike, error: type[LamaUserError], span: Sourc
     """The text of the file at ``path``.
 
     Raises ``error(message, span)`` naming the path when the file cannot be
-    read (``span`` is where the file was named, e.g. an INCLUDE, or None for a
-    file given on the command line), or ``error`` at the first byte that is
-    not UTF-8.
+    read (``span`` is where the file was named, e.g. an INCLUDE; None for a
+    file given on the command line, whose error is then at the file itself,
+    line 1, column 1), or ``error`` at the first byte that is not UTF-8.
     """
     name = os.fspath(path)
+    if span is None:
+        span = SourceSpan(name, 1, 1)
     try:
         data = Path(path).read_bytes()
     except FileNotFoundError:
