@@ -18,7 +18,7 @@ import pytest
 
 from lama.constraints.placement import build_world
 from lama.read import loads
-from lama.sim.kinematic import SPEED_TRANSLATION
+from lama.sim.kinematic import SPEED_GUARDED
 from lama.sim.start import SENSOR_BIAS_FORCE, nominal_start
 
 INCH = 0.0254
@@ -185,7 +185,7 @@ KINEMATIC = Promises(
     position=1e-12, contact=RESOLUTION, inside=1e-7, grip=RESOLUTION, follow=5 * RESOLUTION,
     compliance=0.0, angle=0.0, quiet=0.0, noise=0.0, grip_noise=0.0,
     overshoot_guarded=0.0, overshoot_free=0.0, overshoot_grip=0.0, overshoot_torque=0.0, comply=0.0,
-    comply_lag=0.0, speed=SPEED_TRANSLATION,
+    comply_lag=0.0, speed=SPEED_GUARDED,
 )
 
 

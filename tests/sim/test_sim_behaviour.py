@@ -337,3 +337,42 @@ def test_after_an_emergency_stop_the_reading_is_the_one_the_motion_ended_with(ma
     assert abs(rec.result.forces.x) == tol.tripped(20.0, tol.overshoot_guarded)
     assert r.value.si == tol.near(rec.result.forces.x, tol.noise)
     assert b.forces().x == tol.near(rec.result.forces.x, tol.noise)
+
+
+# --- SIMULT: every axis at its own speed, the hand and the vise together --------------------------
+
+
+@every_backend
+def test_in_a_simult_each_axis_moves_at_its_own_speed_to_its_own_destination(make):
+    # The closed fingers, 0.2 in above the block, go down by at most 0.3 in while
+    # R turns 10 degrees: R, independently servoed (thesis V.1.3), arrives before
+    # Z meets the block and turns its whole 10 degrees, not the 2/3 of them a
+    # straight-line interpolation would have turned when Z stopped.
+    tol = make.promises
+    b, r = run(make, "(SIMULT (CHANGE Z BY -0.3 WHILE (ZFORCE < DETECT-CONTACT)) (CHANGE R BY (DEGREE 10)))", Z=1, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE
+    assert b.position("Z") == tol.near(0.8 * INCH, tol.contact)
+    assert b.position("R") == tol.near(math.radians(10), tol.angle + 1e-12)
+
+
+@every_backend
+def test_a_simult_turns_and_grips_at_once(make):
+    tol = make.promises
+    b, r = run(make, "(SIMULT (CHANGE R BY (DEGREE 30)) (CHANGE G BY -0.5))", X=2, Z=3, G=1)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.POSITION
+    assert b.position("R") == tol.near(math.radians(30), tol.angle + 1e-12)
+    assert b.position("G") == tol.near(0.5 * INCH, tol.position)
+
+
+@every_backend
+def test_a_simult_moves_the_hand_and_the_vise_at_once(make):
+    # Up with the part the hand holds while the vise opens on the one it clamps.
+    tol = make.promises
+    b, r = run_in(make, HOLD_CELL, "(SETQ EMERGENCY-STOP (NEWTON 30))\n(SIMULT (CHANGE Z BY 0.5) (CHANGE VG BY 0.5))")
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.POSITION
+    assert (b.position("Z"), b.position("VG")) == (tol.near(3.3 * INCH, tol.position), tol.near(1.25 * INCH, tol.position))
+    assert b.world.parts["HELD"].holder == "HAND" and b.world.parts["JAWED"].holder is None
+    assert b.world.parts["HELD"].pose.translation[2] == tol.near(3.5 * INCH, tol.contact)

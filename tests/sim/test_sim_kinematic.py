@@ -111,14 +111,8 @@ def test_the_backend_refuses_what_it_cannot_do_before_moving():
     b = KinematicBackend(world(), inches(Z=3))
     with pytest.raises(MotionRejected, match="stay within"):
         b.execute(MotionCommand((AxisMotion("Z", 20 * INCH),), 20.0))
-    with pytest.raises(MotionRejected, match="hand and the vise"):
-        b.execute(MotionCommand((AxisMotion("X", INCH), AxisMotion("VG", -INCH)), 20.0))
-    with pytest.raises(MotionRejected, match="rotate and grip"):
-        b.execute(MotionCommand((AxisMotion("R", 0.1), AxisMotion("G", -INCH)), 20.0))
-    with pytest.raises(MotionRejected, match="only along X, Y and Z"):
-        b.execute(MotionCommand((AxisMotion("Z", -INCH),), 20.0, {"R": 0.0}))
-    with pytest.raises(MotionRejected, match="while the hand translates"):
-        b.execute(MotionCommand((AxisMotion("R", 0.1),), 20.0, {"X": 0.0}))
+    with pytest.raises(MotionRejected, match="complies along X, Y, Z and R"):
+        b.execute(MotionCommand((AxisMotion("Z", -INCH),), 20.0, {"VG": 0.0}))
     with pytest.raises(MotionRejected, match="expected an axis"):
         b.execute(MotionCommand((AxisMotion("RX", 0.1),), 20.0))
     assert b.position("Z") == pytest.approx(3 * INCH)
@@ -154,9 +148,9 @@ def test_runs_are_deterministic():
 def test_duration_is_travel_over_speed_plus_the_stall_time():
     b, r = run("(CHANGE X BY -2)\n(SETQ EMERGENCY-STOP (NEWTON 1000))\n(CHANGE Z BY -3 WHILE (XFORCE < 1))", X=2, Z=3, G=0)
     free, stall = r.trace
-    assert free.result.duration == pytest.approx(2 * INCH / K.SPEED_TRANSLATION)
+    assert free.result.duration == pytest.approx(2 * INCH / K.SPEED_FREE)  # no force test: the free speed
     assert stall.result.termination is Termination.TIME
-    assert stall.result.duration == pytest.approx(2.2 * INCH / K.SPEED_TRANSLATION + K.STALL_TIME, rel=1e-6)
+    assert stall.result.duration == pytest.approx(2.2 * INCH / K.SPEED_GUARDED + K.STALL_TIME, rel=1e-6)
     assert abs(stall.result.forces.z) == pytest.approx(K.MAX_FORCE)
 
 

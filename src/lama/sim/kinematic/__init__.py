@@ -28,22 +28,28 @@ The model (deterministic; every constant is documented where it is defined, in
   manipulator's RESOLUTION (:func:`~lama.sim.kinematic.contact.toi_general`).
 - *Quasi-static force.*  Away from contact every reading is 0 (no gravity,
   no inertia) except the squeeze of a grip (or vise) that holds a part.  At a
-  rigid stop the force rises from 0: the hand pushes along the sum of the
-  blocking contacts' normals (so a guard on the moving axis reads exactly its
-  threshold at a face normal to the motion; an oblique face shares the force
-  between axes); a rotation, a grip or the vise pushes about or along its own
-  axis.  The wrist's torque is that force's about the hand's origin, applied
-  at the mean of coal's witness
-  points of the blocking contacts (one point per touching pair of pieces; for
-  a face contact, one point of the face).  The motion ends by FORCE at the
-  least force at which its WHILE condition fails, its WITH push force is
-  reached, or a wrist reading or the moving axis's own reading reaches
-  EMERGENCY-STOP (a grip's steady squeeze on a held part does not count); the
-  readings reported are those at that force (the threshold).  If none of
-  these happens below :data:`MAX_FORCE`, the servo's limit, the motion stalls
-  there and ends by TIME after :data:`STALL_TIME` seconds (thesis V.3.2).  A
-  motion whose WHILE condition fails at its start does not move: FORCE, no
-  displacement, no time.
+  rigid stop the force rises from 0 (docs/semantics.md 7): the contacts push
+  back with the least forces that resist the driven axes and leave each
+  complying axis at its commanded force
+  (:func:`~lama.sim.kinematic.compliance.jam_wrench`), so the force sits on
+  the driven axis (exactly its threshold at a face normal to the motion), an
+  oblique face shares it with the axes that hold still, and a complying axis
+  carries none of it (a jam: a 30 degree incline into a wall, Z driven and X
+  complying, reads its force on Z and 0 on X).  The wrist's torque is those
+  forces' about the hand's origin, each at coal's witness point of its
+  contact (one point per touching pair of pieces; for a face contact, one
+  point of the face).  A grip or the vise pushes along its own axis, VRY about
+  its own.  The motion ends by FORCE at the least force at which its WHILE
+  condition fails, its WITH push force is reached, or a wrist reading or the
+  moving axes' own reading reaches the emergency stop (forces EMERGENCY-STOP,
+  torques the command's :attr:`~lama.sim.protocol.MotionCommand.torque_bound`;
+  a grip's steady squeeze on a held part does not count); the readings
+  reported, and read after the motion, are those at that force (the
+  threshold).  If none of these happens below :data:`MAX_FORCE`, the servo's
+  limit, the axes the force rises on stall there (the others go on) and the
+  motion ends by TIME, :data:`STALL_TIME` seconds after the rest stopped
+  (thesis V.3.2).  A motion whose WHILE condition fails at its start does not
+  move: FORCE, no displacement, no time.
 - *Compliance* (WITH (YFORCE = 0.) while X moves: Y complies).  An axis told
   to hold a force of 0 is free: contacts move it, nothing else does, and it
   carries no force.  When a contact would block the motion, the hand's
@@ -83,29 +89,42 @@ The model (deterministic; every constant is documented where it is defined, in
   push parts: a part in the way is a rigid stop.  The hand's own pieces (the
   fingers slide under the wrist) and the vise's never collide with each other.
 - *Limits.*  A target of X Y Z R or VRY beyond its limit is refused
-  (:class:`~lama.sim.protocol.MotionRejected`) before anything moves; G and VG
-  targets are clamped to their range (fingers close fully, open fully).  A
+  (:class:`~lama.sim.protocol.MotionRejected`) before anything moves, unless
+  its distance is a maximum (a guarded, pushing or WITH motion,
+  :attr:`~lama.sim.protocol.AxisMotion.distance_is_maximum`, appendix 1: it
+  "serves as a maximum"): then it is cut to the limit, where the axis stops by
+  POSITION if nothing stopped it first (docs/semantics.md 8).  G and VG targets
+  are clamped to their range (fingers close fully, open fully).  A
   force-driven motion with no distance pushes at most to the axis's limit.
-- *Time.*  A motion takes its longest axis's travel over that axis's speed
-  (:data:`SPEED_TRANSLATION`, :data:`SPEED_ROTATION`, :data:`SPEED_GRIP`),
-  plus :data:`STALL_TIME` (:attr:`KinematicOptions.stall_time`) when it ends by TIME.
+- *SIMULT and time.*  Each axis moves at its own speed, the physical
+  backend's (:data:`SPEED_FREE`, :data:`ROTATION_SPEED_FREE`,
+  :data:`GRIP_SPEED_FREE`, or the ``*_GUARDED`` ones for a motion with a force
+  test), independently servoed (thesis V.1.3): the motion is a sequence of
+  phases, each ending where an axis arrives, and an axis that has arrived holds
+  while the others go on.  Hand and vise axes, R and G, VRY and VG move
+  together in one SIMULT (a finger slides along the turning hand's x, a jaw
+  along the turning vise's y).  A motion's duration is its phases', plus
+  :data:`STALL_TIME` (:attr:`KinematicOptions.stall_time`) when it ends by TIME.
 - *Errors.*  The backend starts from a trial's :class:`lama.sim.start.StartState`,
   the same draw the physical backend starts from: the parts and the vise where
   their drawn errors put them, the hand at its commanded position plus the
   drawn positioning error (its encoders read the commanded position, without
   the error).  Motions are then exact (no RESOLUTION rounding), readings exact
   (the drawn sensor bias and noise are the physical sensor's).
-- Not modelled: rotating and gripping at once, moving the hand and the vise
-  at once (both refused), rotations other than R and VRY, friction, pushing by
-  the hand.
+- Not modelled: rotations other than R and VRY, friction, pushing by the
+  hand, complying within a range of forces
+  (:attr:`~lama.sim.protocol.MotionCommand.comply_range`, refused).
 """
 
 from lama.sim.kinematic.backend import (
+    GRIP_SPEED_FREE,
+    GRIP_SPEED_GUARDED,
     MAX_EVENTS,
     PRESS_SEGMENT_RESOLUTIONS,
-    SPEED_GRIP,
-    SPEED_ROTATION,
-    SPEED_TRANSLATION,
+    ROTATION_SPEED_FREE,
+    ROTATION_SPEED_GUARDED,
+    SPEED_FREE,
+    SPEED_GUARDED,
     STALL_TIME,
     KinematicBackend,
     KinematicOptions,
@@ -127,8 +146,11 @@ __all__ = [
     "PRESS_SEGMENT_RESOLUTIONS",
     "PROBE_FRACTION",
     "SLOPE_EPS",
-    "SPEED_GRIP",
-    "SPEED_ROTATION",
-    "SPEED_TRANSLATION",
+    "GRIP_SPEED_FREE",
+    "GRIP_SPEED_GUARDED",
+    "ROTATION_SPEED_FREE",
+    "ROTATION_SPEED_GUARDED",
+    "SPEED_FREE",
+    "SPEED_GUARDED",
     "STALL_TIME",
 ]

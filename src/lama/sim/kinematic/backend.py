@@ -20,7 +20,16 @@ from lama.errors import LamaModelError
 from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.geometry.primitives import Cuboid
 from lama.sim.kinematic.compliance import JAM_RESIDUAL, compliant_velocity, jam_wrench, stop_force
-from lama.sim.physics.constants import CLAMP_FORCE, GRIP_FORCE
+from lama.sim.physics.constants import (
+    CLAMP_FORCE,
+    GRIP_FORCE,
+    GRIP_SPEED_FREE,
+    GRIP_SPEED_GUARDED,
+    ROTATION_SPEED_FREE,
+    ROTATION_SPEED_GUARDED,
+    SPEED_FREE,
+    SPEED_GUARDED,
+)
 from lama.sim.kinematic.contact import (
     CONTACT_GAP,
     FIXED,
@@ -63,11 +72,10 @@ from lama.units import INCH
 #: Seconds without perceptible motion after which a stalled motion is aborted
 #: (the thesis's TIME termination, V.3.2).
 STALL_TIME = 1.0
-#: Speeds: metres a second for X Y Z, radians a second for R and VRY, metres a
-#: second for G and VG.
-SPEED_TRANSLATION = 1.0 * INCH
-SPEED_ROTATION = 0.5
-SPEED_GRIP = 1.0 * INCH
+# Speeds (the physical backend's, lama.sim.physics.constants, so that the axes
+# of a SIMULT, each at its own speed, arrive in the same order on both): X Y Z
+# in metres a second, R and VRY in radians a second, G and VG in metres a
+# second; a motion with a force test (WHILE, WITH) at the guarded ones.
 #: A pressing axis (WITH (YFORCE = f), f not 0) seeks contact again after this
 #: many resolutions of the moving axes' travel.
 PRESS_SEGMENT_RESOLUTIONS = 10
@@ -76,6 +84,12 @@ MAX_EVENTS = 200
 
 _HAND_AXES = ("X", "Y", "Z", "R", "G")
 _VISE_AXES = ("VRY", "VG")
+#: A motion's groups of pieces: the hand (the wrist, what it holds, and the
+#: fingers unless the grip moves), each finger while it does, the vise's jaws and
+#: what they clamp while VRY turns them, each jaw while VG moves it.
+H, F1, F2, V, J1, J2 = range(6)
+_HAND_GROUPS = (H, F1, F2)
+_VISE_GROUPS = (V, J1, J2)
 
 
 @dataclass(frozen=True)
@@ -327,31 +341,55 @@ class KinematicBackend(ManipulatorViews):
 
     # --- executing ------------------------------------------------------------------------
     def execute(self, command: MotionCommand) -> MotionResult:
-        targets, pushes, guards = self._plan(command)
-        hand = [a for a in targets if a in _HAND_AXES]
-        vise = [a for a in targets if a in _VISE_AXES]
-        if hand and vise:
-            raise MotionRejected("the kinematic backend does not move the hand and the vise at once", vise[0])
-        if "R" in targets and "G" in targets:
-            raise MotionRejected("the kinematic backend does not rotate and grip at once", "G")
-        if len(vise) > 1:
-            raise MotionRejected("the kinematic backend does not rotate the vise and move its jaw at once", "VG")
+        targets, pushes, guard, guarded = self._plan(command)
         comply = dict(command.comply)
-        for axis in comply:
-            if axis not in ("X", "Y", "Z"):
-                raise MotionRejected(f"the kinematic backend complies only along X, Y and Z, found {axis}", axis)
-        if comply and any(a not in ("X", "Y", "Z") for a in targets):
-            raise MotionRejected("the kinematic backend complies only while the hand translates", next(iter(comply)))
-        guard = AllOf(tuple(guards)) if guards else None
-        base = Forces(g=self._squeeze if self.held() else 0.0, vg=self._vise_squeeze)
+        for axis in tuple(comply) + tuple(command.comply_range):
+            if axis not in ("X", "Y", "Z", "R"):
+                raise MotionRejected(f"the kinematic backend complies along X, Y, Z and R, found {axis}", axis)
+        if command.comply_range:
+            axis = next(iter(command.comply_range))
+            raise MotionRejected("the kinematic backend complies to a force, not within a range of forces", axis)
+        if ("VRY" in targets or "VG" in targets) and self._world.vise is None:
+            raise MotionRejected("expected a vise in the cell", "VRY" if "VRY" in targets else "VG")
+        bounds = (command.emergency_stop, command.torque_bound)
+        base = self._base()
         if guard is not None and not guard.holds(base):
             self._forces = base
             return self._ended(MotionResult(Termination.FORCE, {}, base, 0.0, ()))
-        if vise:
-            return self._ended(self._vise_motion(vise[0], targets[vise[0]], pushes, guard, command.emergency_stop, base))
-        if self._clamped_held and any(targets.get(a, 0.0) for a in ("X", "Y", "Z", "R")) and not targets.get("G", 0.0) > 0:
-            return self._ended(self._held_fast(targets, pushes, guard, command.emergency_stop, base))
-        return self._ended(self._hand_motion(targets, pushes, guard, command.emergency_stop, base, comply))
+        if targets.get("G", 0.0) > 0.0:
+            self._release_hand()
+        if targets.get("VG", 0.0) > 0.0:
+            self._release_vise()
+        base = self._base()
+        if self._clamped_held and any(targets.get(a, 0.0) for a in ("X", "Y", "Z", "R")):
+            return self._ended(self._held_fast(targets, pushes, guard, bounds, base))
+        if "R" in comply or (comply and targets.get("R", 0.0)):
+            return self._ended(self._turn_complying(targets, pushes, guard, bounds, base, comply, guarded))
+        return self._ended(self._run(targets, pushes, guard, bounds, base, comply, guarded))
+
+    def _base(self) -> Forces:
+        """The reading at rest: the squeezes of what the grip and the vise hold."""
+        return Forces(g=self._squeeze if self.held() else 0.0, vg=self._vise_squeeze)
+
+    def _release_hand(self) -> None:
+        """Opening the grip lets go of everything the hand holds; what the vise
+        clamps stays clamped."""
+        world = self._world
+        for name in self.held():
+            world = world.attach(name, "VISE" if name in self._clamped_held else None)
+        self._clamped_held.clear()
+        self._world = world
+        self._squeeze = 0.0
+
+    def _release_vise(self) -> None:
+        """Opening the jaws lets go of what they clamp; what the hand holds, it holds."""
+        world = self._world
+        for name, p in world.parts.items():
+            if p.holder == "VISE":
+                world = world.attach(name, None)
+        self._world = world
+        self._vise_squeeze = 0.0
+        self._clamped_held.clear()
 
     def _ended(self, result: MotionResult) -> MotionResult:
         """Keep a motion's peaks and the overlaps it left (:attr:`peak_forces`,
@@ -379,6 +417,10 @@ class KinematicBackend(ManipulatorViews):
                     pen[key] = max(pen.get(key, 0.0), -d)
 
     def _plan(self, command: MotionCommand):
+        """(each axis's displacement, the pushes, the guard, whether the motion is
+        guarded): a target past a limit is cut to it where the distance is a
+        maximum (:attr:`lama.sim.protocol.AxisMotion.distance_is_maximum`; G and
+        VG always), else refused."""
         targets: dict[str, float] = {}
         pushes: dict[str, float] = {}
         guards = []
@@ -392,7 +434,7 @@ class KinematicBackend(ManipulatorViews):
             else:
                 d = m.displacement
                 if not lo - LENGTH_EPS <= q + d <= hi + LENGTH_EPS:
-                    if m.axis in ("G", "VG"):
+                    if m.axis in ("G", "VG") or m.distance_is_maximum:
                         d = min(max(q + d, lo), hi) - q
                     else:
                         off = self._offset.get(m.axis, 0.0)
@@ -405,143 +447,287 @@ class KinematicBackend(ManipulatorViews):
                 guards.append(m.guard)
             if m.push is not None:
                 pushes[m.axis] = m.push
-        return targets, pushes, guards
+        guarded = bool(guards or pushes or command.comply or command.comply_range
+                       or any(getattr(m, "force_driven", False) for m in command.motions))
+        guard = AllOf(tuple(guards)) if guards else None
+        return targets, pushes, guard, guarded
 
-    # --- the hand ---------------------------------------------------------------------------
-    def _hand_motion(self, targets, pushes, guard, emergency, base, comply) -> MotionResult:
+    @staticmethod
+    def _speed(axis: str, guarded: bool) -> float:
+        """The axis's speed (the physical backend's, guarded or free)."""
+        if axis in ("R", "VRY"):
+            return ROTATION_SPEED_GUARDED if guarded else ROTATION_SPEED_FREE
+        if axis in ("G", "VG"):
+            return GRIP_SPEED_GUARDED if guarded else GRIP_SPEED_FREE
+        return SPEED_GUARDED if guarded else SPEED_FREE
+
+    # --- the motion -------------------------------------------------------------------------
+    def _run(self, targets, pushes, guard, bounds, base, comply, guarded) -> MotionResult:
+        """One motion statement, its axes each at its own speed (thesis V.1.3: "all
+        the axes are independently servoed"): phases of constant velocities, each
+        ending where an axis arrives; contact events inside a phase; compliance
+        of X Y Z; the stop force at a block; a stall holds the axes it blocks while
+        the others go on."""
         q0 = dict(self._q)
-        dg = targets.get("G", 0.0)
-        if dg > 0.0:  # opening the grip lets go of everything the hand holds
-            world = self._world
-            for name in self.held():  # what the vise clamps stays clamped
-                world = world.attach(name, "VISE" if name in self._clamped_held else None)
-            self._clamped_held.clear()
-            self._world = world
-            self._squeeze = 0.0
-            base = replace(base, g=0.0)
         world = self._world
-        gripping = dg != 0.0
-        H, F1, F2 = 0, 1, 2
+        rem = {a: d for a, d in targets.items() if d != 0.0}
+        speed = {a: self._speed(a, guarded) for a in rem}
+        gripping, turning, jawing = "G" in rem, "VRY" in rem, "VG" in rem
         groups = {"HAND:WRIST": H, "HAND:FINGER-1": F1 if gripping else H, "HAND:FINGER-2": F2 if gripping else H}
         for name in world.carried_by("HAND"):
             groups[name] = H
+        if turning or jawing:
+            groups["VISE:FIXED-JAW"] = J1 if jawing else V
+            groups["VISE:MOVING-JAW"] = J2 if jawing else V
+            if turning:
+                for name in world.carried_by("VISE"):
+                    groups[name] = V
         items = self._scene_items(groups)
+        if turning:  # what the jaws turn does not meet the base they turn above
+            items = [i for i in items if not (i.owner == "VISE" and i.label == "BASE")]
+        scene = Scene(items, {}, self._probe(), "R" in rem or turning)
+        old_vise = self._vise_pose() if world.vise is not None else None
+        if world.vise is not None:
+            err = self._vise_error
+            centre_v = np.array(err.apply(np.array(world.vise.grip_frame().translation, dtype=float)), dtype=float)
+            yv = np.array(err.rotation, dtype=float) @ np.array([0.0, 1.0, 0.0])
         origin = np.array([q0["X"], q0["Y"], q0["Z"]])
-        u = np.array([targets.get("X", 0.0), targets.get("Y", 0.0), targets.get("Z", 0.0)])
-        w = np.array([0.0, 0.0, targets.get("R", 0.0)])
-        xh = np.array([math.cos(q0["R"]), math.sin(q0["R"]), 0.0])
         compliant = {"XYZ".index(k): f for k, f in comply.items()}
         pressing = {c: f for c, f in compliant.items() if f != 0.0}
-        scene = Scene(items, {}, self._probe(), bool(w.any()))
+        pushers = ((F1, F2) if gripping and rem["G"] < 0 else ()) + ((J1, J2) if jawing and rem["VG"] < 0 else ())
         moved = np.zeros(3)  # the hand origin's displacement so far
-        state = {"a": np.zeros(3)}
+        turned = dict.fromkeys(("R", "G", "VRY", "VG"), 0.0)
+        st = {"a": np.zeros(3), "vel": {}}
 
         def set_motions() -> None:
-            v = u + state["a"]
+            vel = st["vel"]
+            v = np.array([vel.get("X", 0.0), vel.get("Y", 0.0), vel.get("Z", 0.0)]) + st["a"]
+            w = np.array([0.0, 0.0, vel.get("R", 0.0)])
             centre = origin + moved
+            scene.motions.clear()
             scene.motions[H] = GroupMotion(v, w, centre)
             if gripping:
-                scene.motions[F1] = GroupMotion(v - xh * dg / 2.0, np.zeros(3), centre)
-                scene.motions[F2] = GroupMotion(v + xh * dg / 2.0, np.zeros(3), centre)
+                r = q0["R"] + turned["R"]
+                xh = np.array([math.cos(r), math.sin(r), 0.0]) * vel.get("G", 0.0) / 2.0
+                scene.motions[F1] = GroupMotion(v, w, centre, -xh)
+                scene.motions[F2] = GroupMotion(v, w, centre, xh)
+            if turning or jawing:
+                wv = yv * vel.get("VRY", 0.0)
+                if jawing:
+                    slide = yv * vel.get("VG", 0.0) / 2.0
+                    scene.motions[J1] = GroupMotion(np.zeros(3), wv, centre_v, -slide)
+                    scene.motions[J2] = GroupMotion(np.zeros(3), wv, centre_v, slide)
+                else:
+                    scene.motions[V] = GroupMotion(np.zeros(3), wv, centre_v)
 
-        set_motions()
-        travel = float(np.linalg.norm(u))
-        scale = max(travel, abs(dg), abs(w[2]) * self._reach_radius(items, H), MOTION_SCALE_FLOOR)
-        segment = 1.0
-        if pressing and travel > 0:
-            segment = max(PRESS_SEGMENT_RESOLUTIONS * self._manipulator.resolution / travel, PRESS_SEGMENT_FLOOR)
         pushed: dict[str, int] = {}
         engaged: dict[int, bool] = {}
-        s = 0.0
-        blocked = False
+        stalled: set[str] = set()
+        forces = base
+        termination = Termination.POSITION
+        elapsed = 0.0
         events = 0
         contacts: list[Contact] = []
-        while s < 1.0 - ROUNDING_FRACTION:
-            if pressing:
-                for c, f in pressing.items():
-                    step, touching = self._seek(scene, origin + moved, c, f)
-                    moved[c] += step
-                    engaged[c] = touching
-                set_motions()
-            chunk = min(segment, 1.0 - s)
-            hit, _pairs = first_contact(scene, chunk)
-            step = min(hit, chunk)
-            limited_step = self._limit_compliance(step, state["a"], compliant, q0, moved)
-            limited = limited_step < step
-            step = limited_step
-            scene.advance(step)
-            moved += (u + state["a"]) * step
-            s += step
-            set_motions()  # rotation centres follow the hand
-            if s >= 1.0 - ROUNDING_FRACTION:
+        reach_h = self._reach_radius(items, H)
+        reach_v = self._reach_radius(items, V) if turning else 0.0
+        while True:
+            moving = [a for a in rem if rem[a] != 0.0 and a not in stalled]
+            if not moving:
                 break
-            if hit > chunk and not limited:
-                continue  # a pressing segment ended; seek again
-            contacts = scene.contacts(scene.pairs(0.0))
-            closing = [c for c in contacts if scene.approach(c) > SLOPE_EPS * scale]
-            events += 1
-            if events > MAX_EVENTS:
+            T = min(abs(rem[a]) / speed[a] for a in moving)
+            vel = {a: math.copysign(speed[a] * T, rem[a]) for a in moving}
+            arriving = [a for a in moving if abs(rem[a]) / speed[a] <= T * (1.0 + ROUNDING_FRACTION)]
+            st["vel"], st["a"] = vel, np.zeros(3)
+            set_motions()
+            u = np.array([vel.get("X", 0.0), vel.get("Y", 0.0), vel.get("Z", 0.0)])
+            travel = float(np.linalg.norm(u))
+            scale = max(travel, abs(vel.get("G", 0.0)), abs(vel.get("VG", 0.0)), abs(vel.get("R", 0.0)) * reach_h,
+                        abs(vel.get("VRY", 0.0)) * reach_v, MOTION_SCALE_FLOOR)
+            segment = 1.0
+            if pressing and travel > 0:
+                segment = max(PRESS_SEGMENT_RESOLUTIONS * self._manipulator.resolution / travel, PRESS_SEGMENT_FLOOR)
+            s = 0.0
+            blocked = False
+            while s < 1.0 - ROUNDING_FRACTION:
+                if pressing:
+                    for c, f in pressing.items():
+                        step, touching = self._seek(scene, origin + moved, c, f)
+                        moved[c] += step
+                        engaged[c] = touching
+                    set_motions()
+                chunk = min(segment, 1.0 - s)
+                hit, _pairs = first_contact(scene, chunk)
+                step = min(hit, chunk)
+                limited_step = self._limit_compliance(step, st["a"], compliant, q0, moved)
+                limited = limited_step < step
+                step = limited_step
+                scene.advance(step)
+                moved += (u + st["a"]) * step
+                for a in turned:
+                    turned[a] += vel.get(a, 0.0) * step
+                s += step
+                set_motions()  # rotation centres and slides follow
+                if s >= 1.0 - ROUNDING_FRACTION:
+                    break
+                if hit > chunk and not limited:
+                    continue  # a pressing segment ended; seek again
+                contacts = scene.contacts(scene.pairs(0.0))
+                closing = [c for c in contacts if scene.approach(c) > SLOPE_EPS * scale]
+                events += 1
+                if events > MAX_EVENTS:
+                    blocked = True
+                    break
+                if not closing and not limited:
+                    continue
+                if closing and pushers and self._push(scene, closing, pushed, groups, pushers):
+                    continue
+                if compliant and not vel.get("R"):
+                    new = self._comply(scene, contacts, u, compliant, q0, moved)
+                    if new is not None:
+                        st["a"] = new
+                        set_motions()
+                        continue
                 blocked = True
                 break
-            if not closing and not limited:
+            elapsed += s * T
+            for a in moving:
+                rem[a] = 0.0 if (a in arriving and not blocked) else rem[a] - vel[a] * s
+            if not blocked:
                 continue
-            if gripping and closing and self._push(scene, closing, pushed, groups, (F1, F2)):
-                continue
-            if compliant and not gripping and not w.any():
-                walls = [c.normal for c in contacts if c.mover.group == H]
-                walls += self._limit_walls(compliant, q0, moved)
-                new = compliant_velocity(u, list(compliant), walls)
-                if new is not None:
-                    state["a"] = new
-                    set_motions()
-                    continue
-            blocked = True
-            break
-        contacts = scene.contacts(scene.pairs(0.0))
-        # --- the end: readings, termination ------------------------------------------------
-        for c, f in pressing.items():
-            if engaged.get(c):
-                base = replace(base, **{"xyz"[c]: f})
-        termination = Termination.POSITION
-        forces = base
-        squeezed = self._squeezed(scene, pushed, contacts) if gripping and dg < 0 else []
-        if blocked:
+            # --- a block: the force rises until a test ends the motion, or the servos stall
+            contacts = scene.contacts(scene.pairs(0.0))
+            now = base
+            for c, f in pressing.items():
+                if engaged.get(c):
+                    now = replace(now, **{"xyz"[c]: f})
+            squeezing = gripping and rem.get("G", 0.0) < 0 and bool(self._squeezed(scene, pushed, contacts))
             free = [c for c in compliant if not self._limit_walls({c: 0.0}, q0, moved)]
-            coeffs = self._hand_coefficients(scene, contacts, u, w, dg, origin + moved, H, bool(squeezed), free)
-            lam, forces = stop_force(base, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, emergency)
-            termination = Termination.FORCE if lam is not None else Termination.TIME
-        # --- the new state --------------------------------------------------------------------
+            coeffs = self._coefficients(scene, contacts, vel, origin + moved, squeezing, free)
+            lam, forces = stop_force(now, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, *bounds)
+            if lam is not None:
+                termination = Termination.FORCE
+                break
+            termination = Termination.TIME
+            base = forces  # the stalled axes hold at their servo's limit
+            held = {a for a in moving if abs(coeffs.get(self._field(a), 0.0)) > JAM_RESIDUAL}
+            stalled |= held or set(moving)
+        if termination is Termination.POSITION:
+            forces = base
+            for c, f in pressing.items():
+                if engaged.get(c):
+                    forces = replace(forces, **{"xyz"[c]: f})
+        contacts = scene.contacts(scene.pairs(0.0))
+        # --- the new state ------------------------------------------------------------------
         q = self._q
         for i, axis in enumerate("XYZ"):
             q[axis] = q0[axis] + float(moved[i])
-        q["R"] = q0["R"] + float(w[2] * s)
-        q["G"] = q0["G"] + float(dg * s)
-        hand_delta = (
-            Frame.translation_only(origin + moved) @ Frame(rot_z(w[2] * s), None, check=False) @ Frame.translation_only(-origin)
-        )
-        world = self._world
+        for axis, d in turned.items():
+            q[axis] = q0[axis] + float(d)
+        hand_delta = (Frame.translation_only(origin + moved) @ Frame(rot_z(turned["R"]), None, check=False)
+                      @ Frame.translation_only(-origin))
         for name in self.held():
             world = world.moved(name, hand_delta @ world.parts[name].pose)
+        if turning:
+            err = self._vise_error
+            delta = err @ self._vise_pose() @ old_vise.inverse() @ err.inverse()
+            for name, p in world.parts.items():
+                if p.holder == "VISE":
+                    world = world.moved(name, delta @ p.pose)
+        self._world = world
         for name, pose in self._pushed_poses(pushed, items).items():
             world = world.moved(name, pose)
-        if squeezed and termination is not Termination.POSITION:
+        if gripping and targets["G"] < 0 and rem.get("G", 0.0) != 0.0:
+            squeezed = self._squeezed(scene, pushed, contacts)
             for name in squeezed:
                 if world.parts[name].holder is None:
                     world = world.attach(name, "HAND")
-            self._squeeze = forces.g
-        self._world = world
+            if squeezed:
+                self._squeeze = forces.g
+        if jawing and targets["VG"] < 0 and rem.get("VG", 0.0) != 0.0:
+            clamped = self._clamped(scene, pushed, contacts)
+            for name in clamped:
+                if world.parts[name].holder == "HAND":  # the hand holds it still: fixed to both
+                    self._clamped_held.add(name)
+                else:
+                    world = world.attach(name, "VISE")
+            if clamped:
+                self._vise_squeeze = forces.vg
+        self._world = self._with_vise(world) if world.vise is not None and "VISE" in world.fixtures else world
         self._forces = forces
-        displacements = {axis: float(q[axis] - q0[axis]) for axis in _HAND_AXES if q[axis] != q0[axis]}
-        duration = self._duration(displacements) + (self._options.stall_time if termination is Termination.TIME else 0.0)
-        names = tuple(sorted({c.other.owner for c in contacts} - {"HAND"}))
+        displacements = {a: float(q[a] - q0[a]) for a in self._axes if a in q and q[a] != q0[a]}
+        duration = elapsed + (self._options.stall_time if termination is Termination.TIME else 0.0)
+        moving_names = ({"HAND"} if any(a in rem for a in _HAND_AXES) or comply else set()) | (
+            {"VISE"} if turning or jawing else set())
+        names = tuple(sorted({c.other.owner for c in contacts} - moving_names))
         return MotionResult(termination, displacements, forces, duration, names)
 
-    def _held_fast(self, targets, pushes, guard, emergency, base) -> MotionResult:
+    def _comply(self, scene: Scene, contacts, u, compliant, q0, moved) -> np.ndarray | None:
+        """The least velocity of the complying axes that keeps every touching contact
+        of the hand from closing (the contacts' walls, moving ones with their own
+        velocity; a complying axis at its limit a wall), or None."""
+        walls, floors = [], []
+        for c in contacts:
+            hand_mover = c.mover.group in _HAND_GROUPS
+            if hand_mover == (c.other.group in _HAND_GROUPS):
+                continue
+            hand, other = (c.mover, c.other) if hand_mover else (c.other, c.mover)
+            n = c.normal if hand_mover else -c.normal
+            own = scene.motion(hand.group).point_velocity(c.point) - scene.motion(H).point_velocity(c.point)
+            walls.append(n)
+            floors.append(float(n @ (scene.motion(other.group).point_velocity(c.point) - own)))
+        for n in self._limit_walls(compliant, q0, moved):
+            walls.append(n)
+            floors.append(0.0)
+        return compliant_velocity(u, list(compliant), walls, floors)
+
+    def _coefficients(self, scene: Scene, contacts, vel, origin, squeezing: bool, comply) -> dict[str, float]:
+        """How each reading grows per unit of the rising force at a block: the grip's
+        squeeze on what its fingers meet, the vise's on what its jaws meet, the
+        hand's jam (:func:`~lama.sim.kinematic.compliance.jam_wrench`: the force on
+        the driven axes, the complying ones, ``comply``, at their commanded force)."""
+        blocking = [c for c in contacts if scene.approach(c) > 0.0] or list(contacts)
+        coeffs: dict[str, float] = {}
+        v = np.array([vel.get("X", 0.0), vel.get("Y", 0.0), vel.get("Z", 0.0)])
+        w = np.array([0.0, 0.0, vel.get("R", 0.0)])
+        hand_moves = bool(v.any() or w.any())
+        on_fingers = any(is_finger(c.mover) or is_finger(c.other) for c in blocking)
+        on_vise = any(c.mover.group in _VISE_GROUPS or c.other.group in _VISE_GROUPS for c in blocking)
+        if "G" in vel and (squeezing or on_fingers or not hand_moves):
+            coeffs["g"] = 1.0 if vel["G"] < 0 else -1.0
+        for axis, fieldname in (("VG", "vg"), ("VRY", "vry")):
+            if axis in vel and (on_vise or not hand_moves):
+                coeffs[fieldname] = (1.0 if vel[axis] < 0 else -1.0) if axis == "VG" else (1.0 if vel[axis] > 0 else -1.0)
+        if not hand_moves:
+            return coeffs
+        rows = []
+        for c in contacts:
+            hand_mover = c.mover.group in _HAND_GROUPS
+            if hand_mover == (c.other.group in _HAND_GROUPS):
+                continue
+            n = c.normal if hand_mover else -c.normal
+            rows.append(-np.concatenate([n, np.cross(c.point - origin, n)]))
+        drive = np.array([v[0], v[1], v[2], 0.0, 0.0, w[2]])
+        jam = jam_wrench(rows, drive, sorted(comply))
+        if jam is not None:
+            for k, val in zip(("x", "y", "z", "rx", "ry", "rz"), jam):
+                if abs(val) > JAM_RESIDUAL:
+                    coeffs[k] = coeffs.get(k, 0.0) + float(val)
+            return coeffs
+        # No contact forces hold it so (the event bound, not a contact, stopped it):
+        # the force along the driven axes.
+        for k, val in zip(("x", "y", "z"), v):
+            if val:
+                coeffs[k] = coeffs.get(k, 0.0) + (1.0 if val > 0 else -1.0)
+        if w[2]:
+            coeffs["rz"] = coeffs.get("rz", 0.0) + (1.0 if w[2] > 0 else -1.0)
+        return coeffs
+
+    def _held_fast(self, targets, pushes, guard, bounds, base) -> MotionResult:
         """A hand motion while the vise clamps a part the hand holds: the part, fixed
         to the vise, is a rigid stop from the start; the force rises on the driven
-        axes (the grip opening first lets go of it, :meth:`_hand_motion`)."""
+        axes (the grip opening first lets go of it)."""
         coeffs = {self._field(a): (1.0 if d > 0 else -1.0) for a, d in targets.items() if a in ("X", "Y", "Z", "R") and d}
-        lam, forces = stop_force(base, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, emergency)
+        lam, forces = stop_force(base, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, *bounds)
         termination = Termination.FORCE if lam is not None else Termination.TIME
         self._forces = forces
         duration = self._options.stall_time if termination is Termination.TIME else 0.0
@@ -553,32 +739,42 @@ class KinematicBackend(ManipulatorViews):
         pts = [i.verts for i in items if i.group == group]
         return float(np.max(np.linalg.norm(np.vstack(pts)[:, :2] - np.vstack(pts)[:, :2].mean(axis=0), axis=1))) if pts else 0.0
 
-    def _squeezed(self, scene: Scene, pushed: Mapping[str, int], contacts: list[Contact]) -> list[str]:
-        """The free parts touching both fingers now."""
-        fingers = {
-            label: [i for i in scene.items if i.owner == "HAND" and i.label == label] for label in ("FINGER-1", "FINGER-2")
-        }
+    def _between(self, scene: Scene, pushed: Mapping[str, int], contacts: list[Contact], owner: str,
+                 labels: tuple[str, str], holders: tuple) -> list[str]:
+        """The parts (held by one of ``holders``) touching both of ``owner``'s pieces
+        ``labels`` now."""
+        sides = [[i for i in scene.items if i.owner == owner and i.label == label] for label in labels]
         candidates = set(pushed) | {c.other.owner for c in contacts} | {c.mover.owner for c in contacts}
         out = []
         for name in sorted(candidates):
             placed = self._world.parts.get(name)
-            if placed is None or placed.holder not in (None, "HAND"):
+            if placed is None or placed.holder not in holders:
                 continue
             pieces = [i for i in scene.items if i.owner == name]
-            if scene.touching(pieces, fingers["FINGER-1"]) and scene.touching(pieces, fingers["FINGER-2"]):
+            if scene.touching(pieces, sides[0]) and scene.touching(pieces, sides[1]):
                 out.append(name)
         return out
 
+    def _squeezed(self, scene: Scene, pushed: Mapping[str, int], contacts: list[Contact]) -> list[str]:
+        """The free (or held) parts touching both fingers now."""
+        return self._between(scene, pushed, contacts, "HAND", ("FINGER-1", "FINGER-2"), (None, "HAND"))
+
+    def _clamped(self, scene: Scene, pushed: Mapping[str, int], contacts: list[Contact]) -> list[str]:
+        """The free or held parts touching both jaws now."""
+        return self._between(scene, pushed, contacts, "VISE", ("FIXED-JAW", "MOVING-JAW"), (None, "HAND"))
+
     def _pushed_poses(self, pushed: Mapping[str, int], items: list[Item]) -> dict[str, Frame]:
-        """Where each pushed part ended: pushing translates it, so its first piece's
-        displacement is the part's."""
+        """Where each pushed part ended: its first piece's displacement (a turn and a
+        shift) is the part's."""
         out = {}
         for name in pushed:
             placed = self._world.parts[name]
             first = self._solid(name, placed).pieces[0]
             now = next(i for i in items if i.owner == name)
-            shift = now.t - np.array(first.transform.getTranslation(), dtype=float)
-            out[name] = Frame.translation_only(shift) @ placed.pose
+            R0 = np.array(first.transform.getRotation(), dtype=float)
+            t0 = np.array(first.transform.getTranslation(), dtype=float)
+            Rd = now.R @ R0.T
+            out[name] = Frame(Rd, now.t - Rd @ t0, check=False) @ placed.pose
         return out
 
     def _push(self, scene: Scene, closing: list[Contact], pushed: dict, groups: dict, pushers: tuple[int, ...]) -> bool:
@@ -618,8 +814,10 @@ class KinematicBackend(ManipulatorViews):
         saved = dict(scene.motions)
         direction = np.zeros(3)
         direction[c] = room if f > 0 else -room
-        for g in list(scene.motions):
-            scene.motions[g] = GroupMotion(direction.copy(), np.zeros(3), saved[g].c)
+        scene.motions.clear()  # the hand alone moves: what else moves waits
+        for g in _HAND_GROUPS:
+            if g in saved:
+                scene.motions[g] = GroupMotion(direction.copy(), np.zeros(3), saved[g].c)
         hit, _pairs = first_contact(scene, 1.0)
         step = min(hit, 1.0)
         scene.advance(step)
@@ -655,160 +853,10 @@ class KinematicBackend(ManipulatorViews):
                 walls.append(n)
         return walls
 
-    def _hand_coefficients(self, scene: Scene, contacts, v, w, dg, origin, H, squeezing: bool,
-                           comply=()) -> dict[str, float]:
-        """How each reading grows per unit of the rising contact force at a stop: the
-        grip's squeeze on what it closes on; the hand's jam
-        (:func:`~lama.sim.kinematic.compliance.jam_wrench`: ``v``, ``w`` the driven
-        axes' velocity, ``comply`` the wrench components of the complying axes)."""
-        blocking = [c for c in contacts if scene.approach(c) > 0.0] or list(contacts)
-        coeffs: dict[str, float] = {}
-        if dg != 0.0:
-            on_fingers = [c for c in blocking if is_finger(c.mover) or is_finger(c.other)]
-            if squeezing or on_fingers or not v.any():
-                coeffs["g"] = 1.0 if dg < 0 else -1.0
-                if not v.any():
-                    return coeffs
-        if not (v.any() or w.any()):
-            return coeffs
-        touching = [c for c in contacts if c.mover.group == H]
-        rows = [-np.concatenate([c.normal, np.cross(c.point - origin, c.normal)]) for c in touching]
-        drive = np.array([v[0], v[1], v[2], 0.0, 0.0, w[2]])
-        jam = jam_wrench(rows, drive, sorted(comply))
-        if jam is not None:
-            for k, val in zip(("x", "y", "z", "rx", "ry", "rz"), jam):
-                if abs(val) > JAM_RESIDUAL:
-                    coeffs[k] = coeffs.get(k, 0.0) + float(val)
-            return coeffs
-        # No contact forces hold it so (a jam the events bound found, not a
-        # contact): the force along the blocking contacts' normals.
-        if w.any() and not v.any():
-            coeffs["rz"] = 1.0 if w[2] > 0 else -1.0
-            return coeffs
-        hand = [c for c in blocking if c.mover.group == H]
-        if not hand:
-            return coeffs
-        total = -np.sum([c.normal for c in hand], axis=0)
-        norm = float(np.linalg.norm(total))
-        direction = snap(total / norm) if norm > 0.0 else (v / float(np.linalg.norm(v)))
-        point = np.mean([c.point for c in hand], axis=0)
-        torque = np.cross(point - origin, direction)
-        for k, val in zip(("x", "y", "z"), direction):
-            if val:
-                coeffs[k] = coeffs.get(k, 0.0) + float(val)
-        for k, val in zip(("rx", "ry", "rz"), torque):
-            if abs(val) > LENGTH_EPS:
-                coeffs[k] = coeffs.get(k, 0.0) + float(val)
-        return coeffs
-
     @staticmethod
     def _field(axis: str) -> str:
         return AXIS_FIELD[axis]
 
-    # --- the vise ---------------------------------------------------------------------------
-    def _vise_motion(self, axis, d, pushes, guard, emergency, base) -> MotionResult:
-        if self._world.vise is None:
-            raise MotionRejected("expected a vise in the cell", axis)
-        if axis == "VG" and d > 0.0:  # opening the jaws lets go of what they clamp
-            world = self._world
-            for name, p in world.parts.items():
-                if p.holder == "VISE":
-                    world = world.attach(name, None)
-            self._world = world
-            self._vise_squeeze = 0.0
-            self._clamped_held.clear()  # what the hand holds, it still holds
-            base = replace(base, vg=0.0)
-        world = self._world
-        V, J1, J2 = 0, 1, 2
-        # The vise's axes where the start's error put it (its y, through its grip frame).
-        err = self._vise_error
-        centre = np.array(err.apply(np.array(world.vise.grip_frame().translation, dtype=float)), dtype=float)
-        along = np.array(err.rotation, dtype=float) @ np.array([0.0, d, 0.0])
-        if axis == "VRY":
-            groups = {"VISE:FIXED-JAW": V, "VISE:MOVING-JAW": V}
-            for n in world.carried_by("VISE"):
-                groups[n] = V
-            motions = {V: GroupMotion(np.zeros(3), along, centre)}
-        else:  # the jaws close (open) symmetrically about the grip frame, each by half
-            groups = {"VISE:FIXED-JAW": J1, "VISE:MOVING-JAW": J2}
-            motions = {J1: GroupMotion(-along / 2.0, np.zeros(3), centre), J2: GroupMotion(along / 2.0, np.zeros(3), centre)}
-        items = self._scene_items(groups)
-        if axis == "VRY":  # what the jaws turn does not meet the base they turn above
-            items = [i for i in items if not (i.owner == "VISE" and i.label == "BASE")]
-        scene = Scene(items, motions, self._probe(), axis == "VRY")
-        scale = abs(d) * (self._reach_radius(items, V) if axis == "VRY" else 1.0) or MOTION_SCALE_FLOOR
-        pushed: dict[str, int] = {}
-        s = 0.0
-        blocked = False
-        events = 0
-        while s < 1.0 - ROUNDING_FRACTION:
-            hit, _pairs = first_contact(scene, 1.0 - s)
-            step = min(hit, 1.0 - s)
-            scene.advance(step)
-            s += step
-            if s >= 1.0 - ROUNDING_FRACTION:
-                break
-            contacts = scene.contacts(scene.pairs(0.0))
-            closing = [k for k in contacts if scene.approach(k) > SLOPE_EPS * scale]
-            events += 1
-            if events > MAX_EVENTS:
-                blocked = True
-                break
-            if not closing:
-                continue
-            if axis == "VG" and d < 0 and self._push(scene, closing, pushed, groups, (J1, J2)):
-                continue
-            blocked = True
-            break
-        contacts = scene.contacts(scene.pairs(0.0))
-        termination = Termination.POSITION
-        forces = base
-        clamped: list[str] = []
-        if axis == "VG" and d < 0:
-            jaws = {
-                label: [i for i in scene.items if i.owner == "VISE" and i.label == label] for label in ("FIXED-JAW", "MOVING-JAW")
-            }
-            for name in sorted(set(pushed) | {k.other.owner for k in contacts} | {k.mover.owner for k in contacts}):
-                placed = world.parts.get(name)
-                if placed is None or placed.holder not in (None, "HAND"):
-                    continue
-                pieces = [i for i in scene.items if i.owner == name]
-                if scene.touching(pieces, jaws["FIXED-JAW"]) and scene.touching(pieces, jaws["MOVING-JAW"]):
-                    clamped.append(name)
-        if blocked:
-            fieldname = "vg" if axis == "VG" else "vry"
-            sign = (1.0 if d < 0 else -1.0) if axis == "VG" else (1.0 if d > 0 else -1.0)
-            lam, forces = stop_force(base, {fieldname: sign}, guard, {self._field(k): p for k, p in pushes.items()}, emergency)
-            termination = Termination.FORCE if lam is not None else Termination.TIME
-        old_pose = self._vise_pose()
-        moved = float(s * d)
-        self._q[axis] = self._q[axis] + moved
-        world = self._world
-        if axis == "VRY":
-            delta = err @ self._vise_pose() @ old_pose.inverse() @ err.inverse()
-            for name, p in world.parts.items():
-                if p.holder == "VISE":
-                    world = world.moved(name, delta @ p.pose)
-        for name, pose in self._pushed_poses(pushed, items).items():
-            world = world.moved(name, pose)
-        if clamped and termination is not Termination.POSITION:
-            for name in clamped:
-                if world.parts[name].holder == "HAND":  # the hand holds it still: fixed to both
-                    self._clamped_held.add(name)
-                else:
-                    world = world.attach(name, "VISE")
-            self._vise_squeeze = forces.vg
-        self._world = self._with_vise(world)
-        self._forces = forces
-        displacements = {axis: moved} if moved else {}
-        duration = self._duration(displacements) + (self._options.stall_time if termination is Termination.TIME else 0.0)
-        names = tuple(sorted({k.other.owner for k in contacts} - {"VISE"}))
-        return MotionResult(termination, displacements, forces, duration, names)
-
-    @staticmethod
-    def _duration(displacements: Mapping[str, float]) -> float:
-        t = 0.0
-        for axis, d in displacements.items():
-            speed = SPEED_ROTATION if axis in ("R", "VRY") else SPEED_GRIP if axis in ("G", "VG") else SPEED_TRANSLATION
-            t = max(t, abs(d) / speed)
-        return t
+    # --- turning while complying (thesis V.1.1's MATE and PUSH-INTO) ------------------------------
+    def _turn_complying(self, targets, pushes, guard, bounds, base, comply, guarded) -> MotionResult:
+        raise MotionRejected("the kinematic backend complies only while the hand translates", next(iter(comply)))

@@ -34,15 +34,24 @@ JAM_RIDGE = 1e-10
 JAM_RESIDUAL = 1e-6
 
 
-def compliant_velocity(u: np.ndarray, axes: list[int], walls: list[np.ndarray]) -> np.ndarray | None:
-    """The least velocity ``a`` over ``axes`` with ``(u + a) . n >= 0`` for every wall
-    normal ``n`` (pointing toward the hand), or None when there is none."""
+def compliant_velocity(u: np.ndarray, axes: list[int], walls: list[np.ndarray],
+                       floors: list[float] | None = None) -> np.ndarray | None:
+    """The least velocity ``a`` over ``axes`` with ``(u + a) . n >= f`` for every wall
+    normal ``n`` (pointing toward the hand) and its floor ``f`` (``floors``; 0 for
+    a wall that stands still, the wall's own velocity along ``n`` for one that
+    moves), or None when there is none."""
     tol = COMPLIANCE_EPS * max(1.0, float(np.linalg.norm(u)))
+    floors = [0.0] * len(walls) if floors is None else list(floors)
     normals: list[np.ndarray] = []
-    for n in walls:
-        if not any(float(n @ m) > 1.0 - DIRECTION_EPS for m in normals):
+    levels: list[float] = []
+    for n, f in zip(walls, floors):
+        same = next((k for k, m in enumerate(normals) if float(n @ m) > 1.0 - DIRECTION_EPS), None)
+        if same is None:
             normals.append(n)
-    if all(float((u) @ n) >= -tol for n in normals):
+            levels.append(float(f))
+        else:
+            levels[same] = max(levels[same], float(f))
+    if all(float(u @ n) - f >= -tol for n, f in zip(normals, levels)):
         return np.zeros(3)
     if not axes:
         return None
@@ -50,13 +59,13 @@ def compliant_velocity(u: np.ndarray, axes: list[int], walls: list[np.ndarray]) 
     for size in range(1, min(len(axes), len(normals)) + 1):
         for subset in combinations(range(len(normals)), size):
             A = np.array([[normals[k][c] for c in axes] for k in subset])
-            b = np.array([-float(u @ normals[k]) for k in subset])
+            b = np.array([levels[k] - float(u @ normals[k]) for k in subset])
             x, *_ = np.linalg.lstsq(A, b, rcond=None)
             if np.max(np.abs(A @ x - b)) > tol:
                 continue
             a = np.zeros(3)
             a[axes] = x
-            if all(float((u + a) @ n) >= -tol for n in normals):
+            if all(float((u + a) @ n) - f >= -tol for n, f in zip(normals, levels)):
                 if best is None or float(a @ a) < float(best @ best):
                     best = a
     return best
@@ -120,20 +129,34 @@ def _readings(base: Forces, coeffs: Mapping[str, float], lam: float) -> Forces:
     return replace(base, **{k: getattr(base, k) + lam * c for k, c in coeffs.items()})
 
 
+#: The readings that are torques (newton-metres): the emergency stop bounds them
+#: by its torque bound (:attr:`lama.sim.protocol.MotionCommand.torque_bound`).
+TORQUES = frozenset(("rx", "ry", "rz", "vrx", "vry", "vrz"))
+
+
 def stop_force(
     base: Forces,
     coeffs: Mapping[str, float],
     guard: Condition | None,
     pushes: Mapping[str, float],
     emergency: float,
+    emergency_torque: float | None = None,
 ) -> tuple[float | None, Forces]:
     """The least force (magnitude of the rising contact force) at which the motion
-    ends, and the readings there; (None, readings at MAX_FORCE) if it never does."""
+    ends, and the readings there; (None, readings at MAX_FORCE) if it never does.
 
+    The emergency stop bounds the wrist's readings and those of the axes the
+    force rises on (``coeffs``), forces by ``emergency`` and torques
+    (:data:`TORQUES`) by ``emergency_torque`` (None: ``emergency``'s number)."""
+
+    torque_bound = emergency if emergency_torque is None else emergency_torque
     watched = ("x", "y", "z", "rx", "ry", "rz") + tuple(k for k in coeffs if k not in ("x", "y", "z", "rx", "ry", "rz"))
 
+    def bound(k: str) -> float:
+        return torque_bound if k in TORQUES else emergency
+
     def stops(f: Forces) -> bool:
-        if any(abs(getattr(f, k)) >= emergency for k in watched):
+        if any(abs(getattr(f, k)) >= bound(k) for k in watched):
             return True
         if guard is not None and not guard.holds(f):
             return True
@@ -141,12 +164,13 @@ def stop_force(
 
     candidates = {0.0, MAX_FORCE}
     tests = thresholds(guard) if guard is not None else ()
-    levels = {k: [emergency] for k in coeffs}
+    levels = {k: [bound(k)] for k in coeffs}
     for t in tests:
         fieldname = FORCE_FIELDS[t.force]
-        levels.setdefault(fieldname, [emergency]).extend([t.threshold, t.threshold - FORCE_EQ_TOL, t.threshold + FORCE_EQ_TOL])
+        levels.setdefault(fieldname, [bound(fieldname)]).extend(
+            [t.threshold, t.threshold - FORCE_EQ_TOL, t.threshold + FORCE_EQ_TOL])
     for k, p in pushes.items():
-        levels.setdefault(k, [emergency]).append(p)
+        levels.setdefault(k, [bound(k)]).append(p)
     for k, c in coeffs.items():
         if c == 0.0:
             continue

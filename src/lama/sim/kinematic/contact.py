@@ -16,7 +16,7 @@ convex signed distance), by conservative advancement when something rotates
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -65,30 +65,44 @@ class Item:
 @dataclass
 class GroupMotion:
     """A group's rigid motion per unit of progress: velocity ``v``, angular
-    velocity ``w`` (axis times rate) about the point ``c``."""
+    velocity ``w`` (axis times rate) about the point ``c``, and a slide ``b``
+    carried by the rotation (a finger sliding along the turning hand's x, a jaw
+    along the turning vise's y): a point ``p`` goes to
+    ``Rd(s) (p - c + b s) + c + v s``."""
 
     v: np.ndarray
     w: np.ndarray
     c: np.ndarray
+    b: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @property
     def translating(self) -> bool:
         return not np.any(self.w)
 
+    @property
+    def velocity(self) -> np.ndarray:
+        """A translating group's velocity."""
+        return self.v + self.b
+
     def delta(self, s: float) -> tuple[np.ndarray, np.ndarray]:
         rate = float(np.linalg.norm(self.w))
         if rate == 0.0 or s == 0.0:
-            return np.eye(3), self.v * s
+            return np.eye(3), (self.v + self.b) * s
         Rd = rot_axis(self.w / rate, rate * s)
-        return Rd, self.c + self.v * s - Rd @ self.c
+        return Rd, self.c + self.v * s + Rd @ (self.b * s - self.c)
 
     def speed_bound(self, item: Item) -> float:
-        """An upper bound on any point of ``item``'s speed."""
+        """An upper bound on any point of ``item``'s speed over the rest of the motion."""
         rate = float(np.linalg.norm(self.w))
+        slide = float(np.linalg.norm(self.b))
         if rate == 0.0:
-            return float(np.linalg.norm(self.v))
-        radius = float(np.max(np.linalg.norm(item.verts - self.c, axis=1)))
-        return float(np.linalg.norm(self.v)) + rate * radius
+            return float(np.linalg.norm(self.v + self.b))
+        radius = float(np.max(np.linalg.norm(item.verts - self.c, axis=1))) + slide
+        return float(np.linalg.norm(self.v)) + slide + rate * radius
+
+    def point_velocity(self, p: np.ndarray) -> np.ndarray:
+        """The velocity of the point ``p`` now."""
+        return self.v + self.b + np.cross(self.w, p - self.c)
 
 
 STILL = GroupMotion(np.zeros(3), np.zeros(3), np.zeros(3))
@@ -124,7 +138,7 @@ class Scene:
         out = []
         for item in self.items:
             m = self.motions.get(item.group)
-            if m is not None and (m.v.any() or m.w.any()):
+            if m is not None and (m.v.any() or m.w.any() or m.b.any()):
                 out.append(item)
         return out
 
@@ -154,7 +168,7 @@ class Scene:
             k = index[id(item)]
             m = self.motion(item.group)
             if m.translating:
-                end = m.v * s_max
+                end = m.velocity * s_max
                 swept_lo[k] = np.minimum(lo[k], lo[k] + end)
                 swept_hi[k] = np.maximum(hi[k], hi[k] + end)
             else:
@@ -183,7 +197,7 @@ class Scene:
         a, b = self.motion(mover.group), self.motion(other.group)
         if not (a.translating and b.translating):
             return None
-        return GroupMotion(a.v - b.v, np.zeros(3), np.zeros(3))
+        return GroupMotion(a.velocity - b.velocity, np.zeros(3), np.zeros(3))
 
     def toi(self, mover: Item, other: Item, s_max: float) -> float:
         rel = self.relative(mover, other)
@@ -218,9 +232,7 @@ class Scene:
         if rel is not None:
             return -float(contact.normal @ rel.v)
         a, b = self.motion(contact.mover.group), self.motion(contact.other.group)
-        va = a.v + np.cross(a.w, contact.point - a.c)
-        vb = b.v + np.cross(b.w, contact.point - b.c)
-        return -float(contact.normal @ (va - vb))
+        return -float(contact.normal @ (a.point_velocity(contact.point) - b.point_velocity(contact.point)))
 
     def touching(self, a: list[Item], b: list[Item]) -> bool:
         """Whether any piece of ``a`` touches (or overlaps) any piece of ``b``."""
@@ -312,15 +324,17 @@ def closing_bound(m: GroupMotion, item: Item, n: np.ndarray) -> float:
     """The largest speed, per unit progress, at which a point of ``item`` moves
     against ``n`` (toward the other piece) anywhere in the rest of the motion:
     ``|v . n|`` plus ``|n x w|`` times the piece's largest distance from the
-    rotation axis (which the rotation does not change)."""
+    rotation axis (which the rotation does not change), each grown by the
+    slide ``|b|`` (at most ``|b|`` over a unit of progress)."""
     rate = float(np.linalg.norm(m.w))
-    mu = abs(float(m.v @ n))
+    slide = float(np.linalg.norm(m.b))
     if rate == 0.0:
-        return mu
+        return abs(float((m.v + m.b) @ n))
+    mu = abs(float(m.v @ n)) + slide
     axis = m.w / rate
-    offsets = item.verts - m.c  # the distance from the axis is the same all along the motion
+    offsets = item.verts - m.c  # the distance from the axis changes by at most the slide
     radial = offsets - np.outer(offsets @ axis, axis)
-    return mu + float(np.linalg.norm(np.cross(n, m.w))) * float(np.max(np.linalg.norm(radial, axis=1)))
+    return mu + float(np.linalg.norm(np.cross(n, m.w))) * (float(np.max(np.linalg.norm(radial, axis=1))) + slide)
 
 
 def first_contact(scene: Scene, s_max: float) -> tuple[float, list]:
