@@ -104,7 +104,7 @@ def test_at_a_jam_the_force_sits_on_the_driven_axis_and_a_pressing_axis_reads_it
 # --- 8. motions past the reach -------------------------------------------------------------------------
 
 
-@backends(kinematic_fails="the kinematic backend refuses a guarded motion whose maximum lies past the reach")
+@backends()
 def test_a_guarded_motion_past_the_reach_stops_at_its_contact(make):
     tol = make.promises
     b, r = run(make, "(CHANGE Z BY -30 WHILE (ZFORCE < DETECT-CONTACT))\n(CONTACT? Z -30 0)", Z=1, G=0)
@@ -113,7 +113,7 @@ def test_a_guarded_motion_past_the_reach_stops_at_its_contact(make):
     assert b.position("Z") == tol.near(BLOCK_TOP, tol.contact)
 
 
-@backends(kinematic_fails="the kinematic backend refuses a guarded motion whose maximum lies past the reach")
+@backends()
 def test_a_guarded_motion_past_the_reach_that_meets_nothing_ends_at_the_limit_by_position(make):
     tol = make.promises
     b, r = run(make, "(CHANGE Z BY 5 WHILE (ZFORCE < DETECT-CONTACT))\n(CONTACT? Z 0 5)", Z=1.3, G=0)
@@ -123,7 +123,7 @@ def test_a_guarded_motion_past_the_reach_that_meets_nothing_ends_at_the_limit_by
     assert rec.result.displacement("Z") == tol.near(0.2 * INCH, tol.position)
 
 
-@backends(kinematic_fails="the kinematic backend refuses a force-driven motion whose maximum lies past the reach")
+@backends()
 def test_a_force_driven_push_past_the_reach_stops_at_its_force(make):
     tol = make.promises
     b, r = run(make, "(CHANGE X BY -30 WITH (XFORCE = (NEWTON 3)))", X=-3, Z=1, G=0)
