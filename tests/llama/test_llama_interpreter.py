@@ -17,10 +17,12 @@ from lama.llama import (
 )
 from lama.llama.interpreter import DEFAULT_EMERGENCY_STOP
 from lama.llama.values import Quantity, Reff
-from lama.sim.protocol import AllOf, ForceTest, Termination
+from lama.llama import tree as T
+from lama.sim.protocol import AllOf, AnyOf, ForceTest, NoneOf, Termination
 from lama.units import Dimension
 
-from .fakes import ScriptedBackend, contact
+from .fakes import LITTLE_ROBOT, ScriptedBackend, contact
+from .reader_patch import read_with
 
 INCH = 0.0254
 OUNCE = 0.27801385095378
@@ -353,3 +355,149 @@ def test_a_combined_guard_is_sent_as_one_condition():
     guard = b.commands[0].motions[0].guard
     assert isinstance(guard, AllOf) and len(guard.items) == 2
     assert guard.forces() == ("ZFORCE", "XFORCE", "YFORCE")
+
+
+# --- WITH: any boolean combination of force tests (appendix 1; docs/semantics.md 3) ----------------
+
+
+def with_run(text, backend=None):
+    backend = backend or ScriptedBackend()
+    return run_program(read_with(text, "t.llama"), backend), backend
+
+
+def test_a_with_or_is_a_stop_condition_and_makes_no_axis_comply():
+    _, b = with_run("(CHANGE Z BY -1 WITH (OR (ZFORCE = 5) (XFORCE > 2)))")
+    (cmd,) = b.commands
+    (m,) = cmd.motions
+    assert not cmd.comply and not cmd.comply_range and m.push is None and m.force_driven
+    # "=" in a stop condition holds once the force reaches it.
+    assert m.guard == NoneOf(AnyOf((ForceTest("ZFORCE", ">=", 5.0), ForceTest("XFORCE", ">", 2.0))))
+
+
+def test_with_comparisons_on_other_axes_make_them_comply_within_ranges():
+    _, b = with_run("(CHANGE X BY 1 WITH (AND (ZFORCE < 2) (YFORCE > (NEWTON -1)) (RFORCE = 0) (AND (VRYFORCE >= 0.5))))",
+                    ScriptedBackend(axes=LITTLE_ROBOT))
+    (cmd,) = b.commands
+    assert dict(cmd.comply) == {"R": 0.0}
+    assert dict(cmd.comply_range) == {"Z": (-2.0, 2.0), "Y": (-math.inf, -1.0), "VRY": (0.5, math.inf)}
+    assert cmd.motions[0].guard is None and cmd.motions[0].push is None and cmd.motions[0].force_driven
+    # Two tests of one axis intersect; in a SIMULT too.
+    _, b = with_run("(SIMULT (CHANGE X BY 1 WITH (ZFORCE > 1)) (CHANGE Y BY 1 WITH (ZFORCE < 3)))")
+    assert dict(b.commands[0].comply_range) == {"Z": (1.0, 3.0)}
+    _, b = with_run("(CHANGE X BY 1 WITH (AND (ZFORCE <= 1) (ZFORCE >= 0.5)))\n(CHANGE X BY 1 WITH (AND (ZFORCE <= 1) (ZFORCE = 0.5)))")
+    assert dict(b.commands[0].comply_range) == {"Z": (0.5, 1.0)}
+    assert dict(b.commands[1].comply) == {"Z": 0.5} and not b.commands[1].comply_range
+
+
+def test_with_own_axis_tests_push_to_a_force_or_bound_it():
+    _, b = with_run("(CHANGE X BY 1 WITH (XFORCE < 4))\n(CHANGE X BY 1 WITH (AND (XFORCE > 2) (XFORCE < 5) (YFORCE = 0)))")
+    bound, both = (c.motions[0] for c in b.commands)
+    assert bound.push is None and bound.guard == ForceTest("XFORCE", "<", 4.0)
+    assert both.push == 2.0 and both.guard == ForceTest("XFORCE", "<", 5.0) and dict(b.commands[1].comply) == {"Y": 0.0}
+
+
+def test_not_is_pushed_onto_the_tests():
+    # NOT (OR (ZFORCE > 2) (XFORCE < 3)) is (AND (ZFORCE <= 2) (XFORCE >= 3)): Z complies within 2 N, X pushes to 3 N.
+    _, b = with_run("(CHANGE X BY 1 WITH (NOT (OR (ZFORCE > 2) (XFORCE < 3))))")
+    (cmd,) = b.commands
+    assert cmd.motions[0].push == 3.0 and dict(cmd.comply_range) == {"Z": (-2.0, 2.0)}
+    _, b = with_run("(CHANGE X BY 1 WITH (NOT (AND (ZFORCE > 2) (XFORCE < 3))))")
+    assert b.commands[0].motions[0].guard == NoneOf(AnyOf((ForceTest("ZFORCE", "<=", 2.0), ForceTest("XFORCE", ">=", 3.0))))
+
+
+@pytest.mark.parametrize(
+    "text, column, message",
+    [
+        ("(CHANGE X BY 1 WITH (AND (ZFORCE = 1) (ZFORCE = 2)))", 39, "expected forces for Z to hold that agree, found 1 N and 2 N"),
+        ("(CHANGE X BY 1 WITH (YFORCE > 0))", 21, "its sign is the direction to press in"),
+        ("(CHANGE X BY 1 WITH (YFORCE < -1))", 21, "expected a bound of at least 0"),
+        ("(CHANGE X BY 1 WITH (AND (XFORCE = 3) (XFORCE < 2)))", 39, "expected (XFORCE < ...) above the 3 N X pushes to"),
+        ("(CHANGE R BY 1 WITH (RFORCE < (INCH 1)))", 21, "expected a torque for the threshold of RFORCE, found a length"),
+    ],
+)
+def test_with_faults_are_located_at_their_tests(text, column, message):
+    with pytest.raises(LlamaRuntimeError) as info:
+        with_run(text)
+    assert message in info.value.message, info.value.message
+    assert (info.value.span.line, info.value.span.column) == (1, column)
+
+
+def test_a_with_not_of_an_equality_is_refused_before_anything_moves():
+    b = ScriptedBackend()
+    text = "(CHANGE X BY 0.1)\n(CHANGE X BY 1 WITH (OR (ZFORCE > 1) (NOT (YFORCE = 0))))"
+    with pytest.raises(LlamaSyntaxError, match="names no force to reach") as info:  # by the reader or the check
+        run_program(read_with(text, "t.llama"), b)
+    assert (info.value.span.line, info.value.span.column) == (2, 43) and b.commands == []
+
+
+# --- torques (docs/semantics.md 9) ---------------------------------------------------------------------
+
+
+def test_torque_thresholds_are_torques_and_a_force_stands_at_the_one_inch_lever():
+    _, b = run("(SETQ DETECT-CONTACT (OUNCE 4))\n"
+               "(CHANGE R BY 0.1 WHILE (RFORCE < DETECT-CONTACT))\n(CHANGE R BY 0.1 WHILE (RFORCE < 0.05))\n"
+               "(CHANGE R BY 0.1 WHILE (RFORCE < (OUNCE-INCH 2)))\n(UNITS-NOTE)\n(DEFUN UNITS-NOTE () T)")
+    thresholds = [c.motions[0].guard.threshold for c in b.commands]
+    assert thresholds == [pytest.approx(4 * OUNCE * INCH), 0.05, pytest.approx(2 * OUNCE * INCH)]
+    # A plain torque is N m whatever the program's unit.
+    _, b = run("(UNITS MM)\n(CHANGE R BY 0.1 WHILE (RFORCE < 0.05))")
+    assert b.commands[0].motions[0].guard.threshold == 0.05
+    # The emergency stop bounds the torques at the same lever.
+    assert b.commands[0].emergency_torque == pytest.approx(DEFAULT_EMERGENCY_STOP * INCH)
+
+
+def test_gethf_reads_torques_as_torques_and_arithmetic_keeps_them_apart():
+    from lama.sim.protocol import Forces, MotionResult
+
+    script = [MotionResult(Termination.FORCE, {"R": 0.01}, Forces(rz=0.03, x=1.0), 1.0)]
+    result, _ = run("(CHANGE R BY 0.1 WHILE (RFORCE < 0.02))\n(GETHF RFORCE)", ScriptedBackend(script=script))
+    assert result.value == Quantity(0.03, Dimension.TORQUE)
+    assert value("(* (NEWTON 2) (INCH 1))") == Quantity(pytest.approx(2 * INCH), Dimension.TORQUE)
+    assert value("(/ (NEWTON-METRE 1) (INCH 1))") == Quantity(pytest.approx(1 / INCH), Dimension.FORCE)
+    assert value("(< (NEWTON-MM 10) 0.02)") is True  # 0.01 N m
+    with pytest.raises(LlamaRuntimeError, match="one dimension for <, found force and torque"):
+        run("(< (NEWTON 1) (NEWTON-METRE 1))")
+
+
+# --- REFF (appendix 1; docs/semantics.md 9) ------------------------------------------------------------
+
+
+def _reff_program(first, second, unit="INCH"):
+    """(SETQ LOCAL-REFF (REFF first second TABLE)) (CHANGE X BY 0.5) (GETHF XPOS), as a tree."""
+    reff = T.Call("REFF", (first, second, T.Var("TABLE")))
+    forms = (T.SetQ("LOCAL-REFF", reff), T.Motion("CHANGE", "X", T.Num(0.5), None, None), T.GetHF("YPOS"))
+    return T.Program(unit, forms)
+
+
+def _triple(*xs):
+    return T.Triple(tuple(T.Num(x) for x in xs))
+
+
+@pytest.mark.parametrize(
+    "first, second",
+    [
+        (_triple(1, 0, 0), _triple(0, 0, math.pi / 2)),  # plain: the displacement, then the angles
+        (T.QuantityVector("INCH", (T.Num(1), T.Num(0), T.Num(0))), _triple(0, 0, math.pi / 2)),
+        (T.QuantityVector("DEGREE", (T.Num(0), T.Num(0), T.Num(90))), _triple(1, 0, 0)),  # angles first
+        (_triple(1, 0, 0), T.QuantityVector("DEGREE", (T.Num(0), T.Num(0), T.Num(90)))),
+    ],
+)
+def test_reff_takes_plain_triples(first, second):
+    b = ScriptedBackend()
+    result = run_program(_reff_program(first, second), b)
+    (cmd,) = b.commands
+    # The reff at (1, 0, 0) in turned 90 degrees about z: its x is the table's y.
+    assert cmd.motions[0].axis == "Y" and cmd.motions[0].displacement == pytest.approx(0.5 * INCH)
+    assert result.value.si == pytest.approx(1.0 * INCH)  # the hand at table (0, 0.5): local y = +1 in
+
+
+def test_reff_plain_triples_take_the_programs_unit_and_refuse_two_of_a_kind():
+    b = ScriptedBackend()
+    run_program(_reff_program(_triple(25.4, 0, 0), _triple(0, 0, math.pi / 2), unit="MM"), b)
+    assert b.commands[0].motions[0].axis == "Y"
+    two = _reff_program(T.QuantityVector("INCH", (T.Num(1), T.Num(0), T.Num(0))), T.QuantityVector("MM", (T.Num(1), T.Num(0), T.Num(0))))
+    with pytest.raises(LlamaRuntimeError, match="found two length triples"):
+        run_program(two, ScriptedBackend())
+    forces = _reff_program(T.QuantityVector("NEWTON", (T.Num(1), T.Num(0), T.Num(0))), _triple(0, 0, 0))
+    with pytest.raises(LlamaRuntimeError, match="found a triple of forces"):
+        run_program(forces, ScriptedBackend())

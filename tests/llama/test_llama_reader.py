@@ -9,6 +9,8 @@ from lama.llama import LlamaSyntaxError, read_program
 from lama.llama import tree as T
 from lama.llama.reader import read_expression
 
+from .reader_patch import NEEDS_BOOLEAN_WITH, NEEDS_TRIPLES
+
 
 def one(text):
     """The single form of a program."""
@@ -151,9 +153,6 @@ BAD = [
     ("(CHANGE X BY 1 WHILE (XFORCE ~ 1))", 1, 30, "expected a comparison"),
     ("(CHANGE X BY 1 WHILE (FORCE < 1))", 1, 23, "expected a force"),
     ("(CHANGE X BY 1 WHILE 3)", 1, 22, "expected a force test"),
-    ("(CHANGE X BY 1 WITH (YFORCE < 1))", 1, 21, "expected (= ...) tests after WITH"),
-    ("(CHANGE X BY 1 WITH (OR (YFORCE = 0) (ZFORCE = 0)))", 1, 21, "one force test (FORCE = value) or an AND"),
-    ("(CHANGE X BY 1 WITH (AND (YFORCE = 0) (YFORCE = 1)))", 1, 39, "each force once"),
     ("(CHANGE X BY 1 FOO)", 1, 16, "expected BY, WHILE or WITH"),
     ("(SIMULT)", 1, 1, "at least one motion"),
     ("(SIMULT (CHANGE X BY 1) (SETQ A 1))", 1, 25, "expected a single axis motion"),
@@ -182,7 +181,6 @@ BAD = [
     ("(NOT 1 2)", 1, 1, "expected 1 argument to NOT"),
     ("(REFF A B)", 1, 1, "expected 3 arguments to REFF"),
     ("((F) 1)", 1, 2, "expected a function name or a special form"),
-    ("(1 2 3)", 1, 2, "expected a function name or a special form"),
     ("(T 1)", 1, 2, "the constant T"),
     ("CHANGE", 1, 1, "special form name CHANGE alone"),
     ("(CHANGE X BY 1)\n(UNITS MM)", 2, 1, "only as the first form"),
@@ -204,3 +202,48 @@ def test_malformed_programs_raise_at_the_exact_position(text, line, column, mess
     assert message in e.message
     assert (e.span.file, e.span.line, e.span.column) == ("bad.llama", line, column), e.render()
     assert e.render().startswith(f"bad.llama:{line}:{column}: ")
+
+
+# --- issue 10: WITH takes any boolean combination of force tests, REFF plain triples ----------------
+
+WITH_GOOD = [
+    ("(CHANGE X BY 1 WITH (OR (YFORCE = 0) (ZFORCE < 1)))",
+     T.Motion("CHANGE", "X", T.Num(1), "WITH",
+              T.ForceOr((T.ForceTest("YFORCE", "=", T.Num(0)), T.ForceTest("ZFORCE", "<", T.Num(1)))))),
+    ("(CHANGE X WITH (AND (XFORCE > 3) (YFORCE = 0)))",
+     T.Motion("CHANGE", "X", None, "WITH",
+              T.ForceAnd((T.ForceTest("XFORCE", ">", T.Num(3)), T.ForceTest("YFORCE", "=", T.Num(0)))))),
+    ("(CHANGE X BY 1 WITH (NOT (AND (YFORCE > 0.5) (YFORCE < 2))))",
+     T.Motion("CHANGE", "X", T.Num(1), "WITH",
+              T.ForceNot(T.ForceAnd((T.ForceTest("YFORCE", ">", T.Num(0.5)), T.ForceTest("YFORCE", "<", T.Num(2))))))),
+]
+
+
+@NEEDS_BOOLEAN_WITH
+@pytest.mark.parametrize("text, tree", WITH_GOOD, ids=[g[0][:40] for g in WITH_GOOD])
+def test_with_reads_any_boolean_combination_of_force_tests(text, tree):
+    assert one(text) == tree
+
+
+WITH_BAD = [
+    ("(CHANGE X BY 1 WITH (NOT (YFORCE = 0)))", 1, 26, "names no force to reach"),
+    ("(CHANGE X BY 1 WITH (OR (ZFORCE > 1) (NOT (AND (XFORCE < 1) (YFORCE = 0)))))", 1, 61, "names no force to reach"),
+    ("(CHANGE X WITH (XFORCE < 3))", 1, 1, "expected BY and an amount"),
+    ("(CHANGE X WITH (OR (XFORCE = 3) (YFORCE = 0)))", 1, 1, "expected BY and an amount"),
+]
+
+
+@NEEDS_BOOLEAN_WITH
+@pytest.mark.parametrize("text, line, column, message", WITH_BAD, ids=[b[0][:40] for b in WITH_BAD])
+def test_with_refuses_what_no_motion_can_make_true_at_its_position(text, line, column, message):
+    test_malformed_programs_raise_at_the_exact_position(text, line, column, message)
+
+
+@NEEDS_TRIPLES
+def test_a_list_of_three_that_is_not_a_call_is_a_plain_triple():
+    assert one("(1 2 3)") == T.Triple((T.Num(1), T.Num(2), T.Num(3)))
+    reff = one("(REFF (0.5 0 0.5) ((* 2 PI/4) 0 0) TABLE)")
+    assert reff == T.Call("REFF", (T.Triple((T.Num(0.5), T.Num(0), T.Num(0.5))),
+                                   T.Triple((T.Call("*", (T.Num(2), T.Num(math.pi / 4))), T.Num(0), T.Num(0))),
+                                   T.Var("TABLE")))
+    test_malformed_programs_raise_at_the_exact_position("(1 2)", 1, 2, "or a triple (x y z)")

@@ -11,9 +11,12 @@ moves:
   variable of the program.  LLAMA's variables are dynamically scoped, as in
   the thesis's MacLisp, so a name bound anywhere may be read anywhere; whether
   it is bound *when* it is read is decided at run time.
+- A WITH's condition is one the arm can move to make true
+  (:func:`lama.llama.force_options.check_with`: any boolean combination of
+  force tests but a NOT of an ``=`` test; docs/semantics.md 3).
 - Given the manipulator's axes: every axis a motion moves, a CONTACT? tests,
-  a GETHF position reads, or a WITH makes comply (``(YFORCE = 0.)`` moves Y)
-  is one the manipulator has.  Appendix 1: "The Little Robot hardware has
+  a GETHF position reads, or a WITH makes comply (``(YFORCE = 0.)`` moves Y;
+  the tests of a WITH's OR clauses move nothing) is one the manipulator has.  Appendix 1: "The Little Robot hardware has
   limited rotational degrees of freedom ... Any motion command that calls for
   a rotation ... that corresponds to an unavailable degree of freedom
   generates an error".  A hand rotation (RX RY RZ) is written relative to
@@ -33,6 +36,7 @@ from typing import Iterable
 from lama.llama import names as N
 from lama.llama import tree as T
 from lama.llama.errors import LlamaSyntaxError
+from lama.llama.force_options import check_with, complying_forces
 from lama.llama.printer import expression_text
 
 _AXIS_WORDS = {"RX": "rotation about x", "RY": "rotation about y", "R": "rotation about z",
@@ -87,6 +91,8 @@ def check_program(program: T.Program, axes: Iterable[str] | None = None, manipul
 
 
 def _check_node(node, defuns, bound, have, binds_local_reff, manipulator) -> None:
+    if isinstance(node, T.Motion) and node.mode == "WITH":
+        check_with(node.condition, node.axis)
     if isinstance(node, T.Call):
         if node.name in N.BUILTINS:
             return
@@ -132,12 +138,9 @@ def _axes_used(node) -> list[tuple[str, str]]:
     if isinstance(node, T.Motion):
         out.append((N.canonical_axis(node.axis), f"in a {node.verb}"))
         if node.mode == "WITH":
-            own = N.canonical_axis(node.axis)
-            tests = (node.condition,) if isinstance(node.condition, T.ForceTest) else node.condition.items
-            for t in tests:
+            for t in complying_forces(node.condition, node.axis):
                 axis = N.FORCE_AXIS[N.canonical_force(t.force)]
-                if axis != own:
-                    out.append((axis, f"(complying to hold {t.force})"))
+                out.append((axis, f"(complying to hold {t.force})"))
     elif isinstance(node, T.Contact):
         out.append((N.canonical_axis(node.axis), "in CONTACT?"))
     elif isinstance(node, T.GetHF) and node.name in N.POSITION_READINGS:

@@ -30,15 +30,33 @@ Semantics, where the thesis leaves a choice:
   the vise's rotations are not affected by it.  A hand rotation that maps to
   one the manipulator lacks is an error at the motion before it starts.
 - WHILE: the motion continues while the condition holds (each test reads its
-  force's magnitude).  WITH: a test of the moved axis's own force makes the
-  axis push until that force's magnitude is reached (the distance, when
-  given, is a maximum; when not, the axis pushes in the direction of the
-  force's sign, at most to its limit); a test of another axis's force makes
-  that axis comply, holding that (signed) force while the others move.
+  force's magnitude).  WITH (docs/semantics.md 3;
+  :mod:`lama.llama.force_options` reads its condition): a test of the moved
+  axis's own force is its destination (``=``, ``>``, ``>=``: the axis pushes
+  until that force's magnitude is reached; the distance, when given, is a
+  maximum; when not, the axis pushes in the direction of the force's sign, at
+  most to its limit; ``<``, ``<=``: it moves while the force stays below); a
+  test of another axis's force makes that axis comply (``=``: holding that
+  signed force; ``<``: yielding only past it; ``>``: pressing with at least
+  it, toward its sign), the tests of one axis intersecting over the
+  statement; an OR clause ends the motion as soon as it holds.  A WITH
+  motion's distance is a maximum (``AxisMotion.force_driven``), as a WHILE's
+  is: past the reach it stops at the limit (docs/semantics.md 8).
+- Thresholds: a force test's threshold is a force in newtons, a torque's
+  (RFORCE and the other :data:`lama.llama.names.TORQUE_FORCES`) a torque in
+  newton-metres (a plain number: N m under every UNITS), where a force stands
+  for its torque at :data:`lama.units.TORQUE_LEVER`; GETHF of a torque yields
+  a torque (docs/semantics.md 9).
 - Every motion is bounded by EMERGENCY-STOP: the value of that variable when
   the motion starts (a force; :data:`DEFAULT_EMERGENCY_STOP` unless the
-  program sets it), applied to every reading's magnitude, in addition to the
-  motion's own WHILE or WITH, so a motion with no force option is guarded too.
+  program sets it), applied to the magnitude of every force reading, and at
+  :data:`lama.units.TORQUE_LEVER` to every torque's
+  (``MotionCommand.emergency_torque``), in addition to the motion's own WHILE
+  or WITH, so a motion with no force option is guarded too.
+- ``(REFF displacement angles base)``: triples wrapped in their units, in
+  either order, or plain ``(x y z)``: a plain triple beside a wrapped one is
+  the other kind, two plain ones the displacement (the program's unit) then
+  the angles (radians), as appendix 1's example writes them.
 - ``(CONTACT? axis min max)``: T when the last motion ended by FORCE or TIME
   and the axis's displacement in that motion (0 for an axis it did not move)
   lies between min and max inclusive, in either order, so ``(CONTACT? Y 0.0
@@ -82,7 +100,8 @@ from lama.sim.protocol import (
     MotionResult,
     NoneOf,
 )
-from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION, WRAPPERS, Dimension
+from lama.llama.force_options import BOUND_OPS, PUSH_OPS, plan_with
+from lama.units import LENGTH_UNITS, TORQUE_LEVER, UNIT_ABBREVIATION, WRAPPERS, Dimension
 
 #: Steps (evaluations of compound forms) a run may take by default.
 DEFAULT_MAX_STEPS = 1_000_000
@@ -210,6 +229,7 @@ class Interpreter:
             T.Var: self._var,
             T.Quantity: self._quantity,
             T.QuantityVector: self._vector,
+            T.Triple: self._triple,
             T.Call: self._call,
             T.And: self._and,
             T.Or: self._or,
@@ -323,6 +343,26 @@ class Interpreter:
                 raise self._fault(f"expected plain numbers inside ({node.unit} (x y z)), found {V.describe(v)}", item.span or node.span)
             out.append(float(v) * factor)
         return V.Vector(tuple(out), dim)
+
+    def _triple(self, node: T.Triple):
+        """A plain triple: its items' values, plain (dimension NUMBER) when all are
+        plain numbers, else of the one dimension its quantities share (a plain
+        item then taken in it, in the program's unit)."""
+        self._tick(node)
+        values = [self._eval(i) for i in node.items]
+        for v, item in zip(values, node.items):
+            if not (V.is_number(v) or isinstance(v, V.Quantity)):
+                raise self._fault(f"expected numbers or quantities in a triple (x y z), found {V.describe(v)}",
+                                  item.span or node.span)
+        dims = {v.dim for v in values if isinstance(v, V.Quantity)}
+        if len(dims) > 1:
+            raise self._fault(f"expected a triple of one dimension, found {' and '.join(sorted(d.value for d in dims))}",
+                              node.span)
+        if not dims:
+            return V.Vector(tuple(float(v) for v in values), Dimension.NUMBER)
+        dim = dims.pop()
+        factor = V.bare_factor(dim, self.unit)
+        return V.Vector(tuple(v.si if isinstance(v, V.Quantity) else float(v) * factor for v in values), dim)
 
     # --- LISP forms ---------------------------------------------------------------------
     def _call(self, node: T.Call):
@@ -451,14 +491,29 @@ class Interpreter:
         return args[0] is False
 
     def _reff(self, node, args):
+        """``(REFF displacement angles base)`` (appendix 1, docs/semantics.md 9):
+        wrapped triples in either order, told apart by their units; a plain
+        triple beside a wrapped one is the other kind; two plain triples are the
+        displacement (in the program's unit) then the angles (radians)."""
         first, second, base = args
+        for v in (first, second):
+            if not isinstance(v, V.Vector) or v.dim not in (Dimension.LENGTH, Dimension.ANGLE, Dimension.NUMBER):
+                raise V.ValueFault("expected a displacement ((INCH (x y z)) or (x y z)) and angles ((DEGREE (a b c)) "
+                                   f"or (a b c)), found {V.describe(v)}")
+        if first.dim is not Dimension.NUMBER and first.dim is second.dim:
+            raise V.ValueFault(f"expected one displacement and one triple of angles, found two {first.dim.value} triples")
+        kinds = [first.dim, second.dim]
+        plain = Dimension.NUMBER
+        if kinds == [plain, plain]:
+            kinds = [Dimension.LENGTH, Dimension.ANGLE]
+        elif plain in kinds:
+            known = kinds[0] if kinds[1] is plain else kinds[1]
+            other = Dimension.ANGLE if known is Dimension.LENGTH else Dimension.LENGTH
+            kinds = [other if k is plain else k for k in kinds]
         vectors = {}
-        for v, arg in ((first, node.args[0]), (second, node.args[1])):
-            if not isinstance(v, V.Vector) or v.dim not in (Dimension.LENGTH, Dimension.ANGLE):
-                raise V.ValueFault(f"expected a displacement (INCH (x y z)) and angles (DEGREE (a b c)), found {V.describe(v)}")
-            if v.dim in vectors:
-                raise V.ValueFault(f"expected one displacement and one triple of angles, found two {v.dim.value} triples")
-            vectors[v.dim] = v.si
+        for v, kind in zip((first, second), kinds):
+            factor = V.bare_factor(kind, self.unit) if v.dim is plain else 1.0
+            vectors[kind] = tuple(x * factor for x in v.si)
         if not isinstance(base, V.Reff):
             raise V.ValueFault(f"expected a reff as the base of REFF, found {V.describe(base)}")
         local = Frame.from_offset_angles(vectors[Dimension.LENGTH], vectors[Dimension.ANGLE])
@@ -550,15 +605,31 @@ class Interpreter:
         except V.ValueFault as e:
             raise self._fault(str(e), span) from None
 
-    def _resolve(self, cond: T.ForceCondition, local: _Local | None):
+    def _threshold(self, v, force: str, span) -> float:
+        """A force test's threshold in SI: a force in newtons, or for a torque
+        (:data:`lama.llama.names.TORQUE_FORCES`) a torque in newton-metres, where
+        a force stands for its torque at :data:`lama.units.TORQUE_LEVER`
+        (docs/semantics.md 9)."""
+        if N.canonical_force(force) in N.TORQUE_FORCES:
+            if isinstance(v, V.Quantity) and v.dim is Dimension.FORCE:
+                return v.si * TORQUE_LEVER
+            return self._si(v, Dimension.TORQUE, f"the threshold of {force}", span)
+        return self._si(v, Dimension.FORCE, f"the threshold of {force}", span)
+
+    def _resolve(self, cond: T.ForceCondition, local: _Local | None, reached: bool = False):
+        """The condition with its thresholds evaluated, in the manipulator's
+        forces.  ``reached``: a WITH's stop condition, where ``(F = t)`` holds
+        once F's magnitude reaches |t| (docs/semantics.md 3)."""
         if isinstance(cond, T.ForceTest):
             self._tick(cond)
             force = self._world_force(cond.force, local, cond.span)[0]
-            t = self._si(self._eval(cond.threshold), Dimension.FORCE, f"the threshold of {cond.force}", cond.span)
+            t = self._threshold(self._eval(cond.threshold), cond.force, cond.span)
+            if reached and cond.op == "=":
+                return ForceTest(force, ">=", abs(t))
             return ForceTest(force, cond.op, t)
         if isinstance(cond, T.ForceNot):
-            return NoneOf(self._resolve(cond.item, local))
-        items = tuple(self._resolve(i, local) for i in cond.items)
+            return NoneOf(self._resolve(cond.item, local, reached))
+        items = tuple(self._resolve(i, local, reached) for i in cond.items)
         return AllOf(items) if isinstance(cond, T.ForceAnd) else AnyOf(items)
 
     def _world_force(self, force: str, local: _Local | None, span) -> tuple[str, int]:
@@ -566,7 +637,29 @@ class Interpreter:
         world, sign = (axis, 1) if local is None else local.to_manipulator(axis)
         return N.AXIS_FORCE[world], sign
 
-    def _axis_motion(self, node: T.Motion, local: _Local | None, comply: dict[str, float]) -> tuple[AxisMotion, str, int]:
+    def _unit_of(self, force: str) -> str:
+        return "N m" if N.canonical_force(force) in N.TORQUE_FORCES else "N"
+
+    def _comply_range(self, t: T.ForceTest, value: float) -> tuple[float, float]:
+        """The signed forces a complying axis holds for one WITH test (docs/semantics.md 3)."""
+        u = self._unit_of(t.force)
+        if t.op == "=":
+            return value, value
+        if t.op in BOUND_OPS:
+            if value < 0:
+                raise self._fault(f"expected a bound of at least 0 for ({t.force} {t.op} ...) to comply within, "
+                                  f"found {value:.6g} {u}", t.span)
+            return -value, value
+        if value == 0:
+            raise self._fault(f"expected a force other than 0 for ({t.force} {t.op} ...), found 0: "
+                              "its sign is the direction to press in", t.span)
+        return (value, math.inf) if value > 0 else (-math.inf, value)
+
+    def _axis_motion(self, node: T.Motion, local: _Local | None,
+                     ranges: dict[str, tuple[float, float]]) -> tuple[AxisMotion, str, int]:
+        """One motion of a statement, in the manipulator's axes; the complying
+        axes its WITH names go into ``ranges`` (the signed forces each holds,
+        intersected over the statement)."""
         self._tick(node)
         axis = N.canonical_axis(node.axis)
         world, sign = self._manipulator_axis(axis, local, node.span)
@@ -577,33 +670,58 @@ class Interpreter:
             if node.verb == "MOVE":
                 amount = amount - self._local_position(axis, local)
             displacement = sign * amount
-        guard = None
+        guards: list = []
         push = None
         direction = 1 if displacement is None or displacement >= 0 else -1
         if node.mode == "WHILE":
-            guard = self._resolve(node.condition, local)
+            guards.append(self._resolve(node.condition, local))
         elif node.mode == "WITH":
-            tests = (node.condition,) if isinstance(node.condition, T.ForceTest) else node.condition.items
-            own = N.AXIS_FORCE[axis]
-            for t in tests:
+            plan = plan_with(node.condition, node.axis)
+            own_world = N.AXIS_FORCE[world]
+            pushes: list[tuple[float, T.ForceTest]] = []
+            bounds: list[tuple[float, T.ForceTest]] = []
+            for t in plan.own:
                 self._tick(t)
-                value = self._si(self._eval(t.threshold), Dimension.FORCE, f"the force {t.force}", t.span)
-                if N.canonical_force(t.force) == own:
-                    push = abs(value)
-                    if displacement is None:
-                        if value == 0:
-                            raise self._fault(f"expected a force other than 0 to push {node.axis} to, found {value}", t.span)
-                        direction = sign * (1 if value > 0 else -1)
-                    continue
+                value = self._threshold(self._eval(t.threshold), t.force, t.span)
+                (pushes if t.op in PUSH_OPS else bounds).append((value, t))
+                if t.op in BOUND_OPS:
+                    guards.append(ForceTest(own_world, t.op, value))
+            if pushes:
+                push = max(abs(v) for v, _ in pushes)
+                if displacement is None:
+                    signs = {1 if v > 0 else -1 for v, _ in pushes if v != 0}
+                    if not signs:
+                        v, t = pushes[0]
+                        raise self._fault(f"expected a force other than 0 to push {node.axis} to, found {v}", t.span)
+                    if len(signs) > 1:
+                        raise self._fault(f"expected the forces {node.axis} pushes to to share a sign (its direction), "
+                                          "found both", node.condition.span)
+                    direction = sign * signs.pop()
+                for v, t in bounds:
+                    if v <= push:
+                        raise self._fault(f"expected ({t.force} {t.op} ...) above the {push:.6g} {self._unit_of(t.force)} "
+                                          f"{node.axis} pushes to, found {v:.6g}", t.span)
+            for t in plan.comply:
+                self._tick(t)
+                value = self._threshold(self._eval(t.threshold), t.force, t.span)
                 other, fsign = self._world_force(t.force, local, t.span)
                 other_axis = N.FORCE_AXIS[other]
                 self._manipulator_axis(other_axis, None, t.span)
-                target = fsign * value
-                if other_axis in comply and comply[other_axis] != target:
-                    raise self._fault(f"expected one force for {other_axis} to hold, found {comply[other_axis]:.6g} N "
-                                      f"and {target:.6g} N", t.span)
-                comply[other_axis] = target
-        return AxisMotion(world, displacement, direction, guard, push), axis, sign
+                lo, hi = self._comply_range(t, value)
+                if fsign < 0:
+                    lo, hi = -hi, -lo
+                if other_axis in ranges:
+                    plo, phi = ranges[other_axis]
+                    if max(lo, plo) > min(hi, phi):
+                        u = self._unit_of(t.force)
+                        raise self._fault(f"expected forces for {other_axis} to hold that agree, found "
+                                          f"{_range_text(plo, phi, u)} and {_range_text(lo, hi, u)}", t.span)
+                    lo, hi = max(lo, plo), min(hi, phi)
+                ranges[other_axis] = (lo, hi)
+            for clause in plan.stops:
+                guards.append(NoneOf(self._resolve(clause, local, reached=True)))
+        guard = None if not guards else guards[0] if len(guards) == 1 else AllOf(tuple(guards))
+        return AxisMotion(world, displacement, direction, guard, push, force_driven=node.mode == "WITH"), axis, sign
 
     def _emergency_stop(self, span) -> float:
         e = self._si(self._lookup("EMERGENCY-STOP", span), Dimension.FORCE, "EMERGENCY-STOP", span)
@@ -613,13 +731,17 @@ class Interpreter:
 
     def _execute(self, node, motions: tuple[T.Motion, ...]):
         local = self._local(node.span)
-        comply: dict[str, float] = {}
-        parts = [self._axis_motion(m, local, comply) for m in motions]
+        ranges: dict[str, tuple[float, float]] = {}
+        parts = [self._axis_motion(m, local, ranges) for m in motions]
         driven = {p[0].axis for p in parts}
-        clash = driven & set(comply)
+        clash = driven & set(ranges)
         if clash:
             raise self._fault(f"expected an axis to move or to comply, found {', '.join(sorted(clash))} asked to do both", node.span)
-        command = MotionCommand(tuple(p[0] for p in parts), self._emergency_stop(node.span), comply)
+        comply = {a: lo for a, (lo, hi) in ranges.items() if lo == hi}
+        comply_range = {a: r for a, r in ranges.items() if r[0] != r[1]}
+        emergency = self._emergency_stop(node.span)
+        command = MotionCommand(tuple(p[0] for p in parts), emergency, comply, comply_range,
+                                emergency_torque=emergency * TORQUE_LEVER)
         try:
             result = self.backend.execute(command)
         except MotionRejected as e:
@@ -673,7 +795,14 @@ class Interpreter:
             axis = N.POSITION_READINGS[node.name]
             return V.Quantity(self._local_position(axis, local), self._dimension(axis))
         force, sign = self._world_force(node.name, local, node.span)
-        return V.Quantity(sign * self.backend.forces().of(force), Dimension.FORCE)
+        dim = Dimension.TORQUE if force in N.TORQUE_FORCES else Dimension.FORCE
+        return V.Quantity(sign * self.backend.forces().of(force), dim)
+
+
+def _range_text(lo: float, hi: float, unit: str) -> str:
+    if lo == hi:
+        return f"{lo:.6g} {unit}"
+    return f"{lo:.6g}..{hi:.6g} {unit}"
 
 
 def _short(node) -> str:

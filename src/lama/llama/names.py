@@ -57,6 +57,10 @@ FORCE_AXIS: dict[str, str] = {f: a for a, f in AXIS_FORCE.items()}
 FORCE_ALIASES: dict[str, str] = {"RZFORCE": "RFORCE"}
 FORCES: tuple[str, ...] = tuple(AXIS_FORCE.values())
 FORCE_NAMES: frozenset[str] = frozenset(FORCES) | frozenset(FORCE_ALIASES)
+#: The readings that are torques (about the rotation axes), in newton-metres:
+#: their thresholds and readings are torques (lama.units.Dimension.TORQUE).
+TORQUE_FORCES: frozenset[str] = frozenset(("RXFORCE", "RYFORCE", "RFORCE", "RZFORCE",
+                                           "VRXFORCE", "VRYFORCE", "VRZFORCE"))
 
 #: Position readings for GETHF: ``APOS`` -> axis.
 POSITION_READINGS: dict[str, str] = {a + "POS": a for a in AXES}
@@ -143,6 +147,7 @@ __all__ = [
     "READINGS",
     "ROTATIONS",
     "SPECIAL_FORMS",
+    "TORQUE_FORCES",
     "TRANSLATIONS",
     "UNBINDABLE",
     "UNIT_WRAPPERS",

@@ -121,6 +121,8 @@ def _flat(node: T.Node) -> str:
         return _join(node.unit, [_flat(node.value)])
     if isinstance(node, T.QuantityVector):
         return _join(node.unit, ["(" + " ".join(_flat(i) for i in node.items) + ")"])
+    if isinstance(node, T.Triple):
+        return "(" + " ".join(_flat(i) for i in node.items) + ")"
     if isinstance(node, T.Call):
         return _join(node.name, [_flat(a) for a in node.args])
     if isinstance(node, T.And):

@@ -95,6 +95,18 @@ class QuantityVector:
     comment: str = _note()
 
 
+@dataclass(frozen=True, slots=True)
+class Triple:
+    """``(x y z)``: a plain triple, whose numbers take their meaning where it is
+    used (appendix 1: REFF "takes a list of angles, a list of displacements";
+    docs/semantics.md 9).  Read from a list of three items whose first is not a
+    symbol (a symbol there names a function)."""
+
+    items: tuple["Expr", ...]
+    span: SourceSpan | None = _meta()
+    comment: str = _note()
+
+
 # --- LISP forms ------------------------------------------------------------------
 
 
@@ -309,7 +321,7 @@ class GetHF:
 
 
 Expr = Union[
-    Num, Str, Bool, Var, Quantity, QuantityVector, Call, And, Or, SetQ, Cond, Prog, Go, Return,
+    Num, Str, Bool, Var, Quantity, QuantityVector, Triple, Call, And, Or, SetQ, Cond, Prog, Go, Return,
     Defun, Error, Motion, Simult, Contact, GetHF,
 ]
 Node = Union[Expr, Tag, Clause, ForceTest, ForceAnd, ForceOr, ForceNot]
@@ -334,7 +346,7 @@ def children(node: Node) -> tuple[Node, ...]:
         return ()
     if isinstance(node, Quantity):
         return (node.value,)
-    if isinstance(node, QuantityVector):
+    if isinstance(node, (QuantityVector, Triple)):
         return node.items
     if isinstance(node, Call):
         return node.args
@@ -406,6 +418,7 @@ __all__ = [
     "Simult",
     "Str",
     "Tag",
+    "Triple",
     "Var",
     "children",
     "walk",

@@ -6,7 +6,9 @@
   newtons.
 - :class:`Quantity`: a number with a dimension, in SI, from a unit wrapper
   (``(INCH 0.5)``, ``(DEGREE 90)``, ``(OUNCE 4)``) or a reading (``GETHF``).
-- :class:`Vector`: a triple with a dimension, from ``(INCH (x y z))``.
+- :class:`Vector`: a triple with a dimension, from ``(INCH (x y z))``, or a
+  plain one (dimension NUMBER) from ``(x y z)``, whose numbers take their
+  meaning where it is used (REFF, docs/semantics.md 9).
 - :class:`Reff`: a reference frame (appendix 1), a handle into the
   interpreter's table of frames.
 - Strings; ``True`` (T) and ``False`` (NIL).  Only NIL is false: 0 is true, as
@@ -16,8 +18,11 @@ Arithmetic follows :mod:`lama.read.values`: the terms of a sum share one
 dimension (a plain term in a sum with a quantity is taken in that dimension,
 in the program's unit), at most one factor of a product has a dimension, a
 divisor is plain or of the dividend's dimension (then the ratio is plain), and
-comparisons compare like with like the same way.  A mismatch raises
-:class:`ValueFault`, which the interpreter reports at the form.
+comparisons compare like with like the same way.  Torques add one rule each
+way: a force times a length is a torque, and a torque over a length is a force
+(over a force, a length).  A plain number is a torque in newton-metres
+(docs/semantics.md 9).  A mismatch raises :class:`ValueFault`, which the
+interpreter reports at the form.
 """
 
 from __future__ import annotations
@@ -73,7 +78,7 @@ def describe(v) -> str:
     if isinstance(v, Quantity):
         return f"{_a(v.dim)} ({v.si:.6g} SI)"
     if isinstance(v, Vector):
-        return f"a triple of {v.dim.value}s"
+        return "a plain triple" if v.dim is Dimension.NUMBER else f"a triple of {v.dim.value}s"
     if isinstance(v, Reff):
         return f"the reff {v.label or v.ident}"
     return repr(v)
@@ -148,14 +153,19 @@ def add(values, unit: str, subtract: bool = False):
 
 
 def multiply(values):
+    """The product: at most one factor with a unit, or a force and a length (a
+    torque; a plain factor is then a plain number)."""
     values = [_numeric(v, "*") for v in values]
     dims = [v.dim for v in values if isinstance(v, Quantity)]
-    if len(dims) > 1:
-        raise ValueFault("expected at most one factor with a unit in *, found " + str(len(dims)))
+    if len(dims) > 1 and sorted(d.value for d in dims) != ["force", "length"]:
+        raise ValueFault("expected at most one factor with a unit in *, or a force and a length (a torque), found "
+                         + " and ".join(d.value for d in dims))
     product = 1
     for v in values:
         product = product * (v.si if isinstance(v, Quantity) else v)
     product = _check_finite(product, "*")
+    if len(dims) > 1:
+        return Quantity(float(product), Dimension.TORQUE)
     return Quantity(float(product), dims[0]) if dims else product
 
 
@@ -164,6 +174,11 @@ def divide(a, b, unit: str):
     if isinstance(b, Quantity):
         if not isinstance(a, Quantity):
             raise ValueFault(f"expected a plain divisor for a plain dividend, found {describe(b)}")
+        if a.dim is Dimension.TORQUE and b.dim in (Dimension.LENGTH, Dimension.FORCE):
+            if b.si == 0:
+                raise ValueFault("expected a divisor other than 0")
+            other = Dimension.FORCE if b.dim is Dimension.LENGTH else Dimension.LENGTH
+            return Quantity(_check_finite(a.si / b.si, "/"), other)
         if a.dim is not b.dim:
             raise ValueFault(f"expected a divisor of the dividend's dimension, found {describe(b)} for {describe(a)}")
         if b.si == 0:
