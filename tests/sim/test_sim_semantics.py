@@ -6,8 +6,10 @@ programs, the same checks, each answer held to what that backend promises,
 Where the kinematic backend does not yet do what the semantics says, its case
 is marked ``xfail(strict=True)`` with the reason, so that it turns into a
 failure (to unmark) the day it does.  The cell is this module's own: a block,
-a wall and a reach that ends 1.5 in above the table, so that a motion past the
-reach meets its limit within a few tenths of an inch.
+a wall, a 20 degree ramp (as tests/sim/cell.py has them) and a reach that ends
+1.5 in above the table, so that a motion past the reach meets its limit within
+a few tenths of an inch.  Programs whose WITHs the reader does not read yet are
+read by :func:`tests.llama.reader_patch.read_with`.
 """
 
 import math
@@ -19,6 +21,8 @@ from lama.constraints.placement import build_world
 from lama.llama import LlamaRuntimeError, read_program, run_program
 from lama.read import loads
 from lama.sim.protocol import Termination
+
+from tests.llama.reader_patch import read_with
 
 from .cell import BACKENDS, INCH, inches
 
@@ -34,6 +38,7 @@ CELL = """
 (VISE (AT 0 -5) (JAW-LENGTH 1.5) (MAX-OPENING 2.0))
 (PLACE BLOCK (AT 0 0 0.4))
 (OBSTACLE WALL (TYPE RECT) (X 0.5) (Y 4) (Z 2) (AT -4 0 1))
+(OBSTACLE RAMP (TYPE RECT) (X 4) (Y 4) (Z 0.2) (AT 5 0 0.8) (ANGLES 0 (DEGREES -20) 0))
 """
 #: The reach's top (the hand's origin, between the fingertips), the block's top.
 REACH_TOP = 1.5 * INCH
@@ -62,6 +67,13 @@ def backends(kinematic_fails: str | None = None):
 def run(make, program, **start):
     backend = make(world(), inches(**start))
     result = run_program(read_program(PREAMBLE + program, "semantics.llama"), backend)
+    return backend, result
+
+
+def run_with(make, program, **start):
+    """As :func:`run`, the program's WITHs any boolean combination (no WHILE in it)."""
+    backend = make(world(), inches(**start))
+    result = run_program(read_with(PREAMBLE + program, "semantics.llama"), backend)
     return backend, result
 
 
@@ -143,3 +155,63 @@ def test_a_plain_motion_past_the_reach_is_refused_before_it_moves(make):
     assert "expected Z to stay within 0..1.5 in, found a target of 6.3 in" in info.value.message
     assert info.value.trace == ()
     assert b.position("Z") == tol.near(1.3 * INCH, tol.position)
+
+
+@backends()
+def test_a_with_that_only_makes_other_axes_comply_stops_at_the_limit_past_the_reach(make):
+    tol = make.promises
+    b, r = run(make, "(CHANGE Z BY 5 WITH (XFORCE = 0))", Z=1.3, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.POSITION
+    assert b.position("Z") == tol.near(REACH_TOP, tol.position)
+
+
+# --- 3. WITH: comparisons and ORs -------------------------------------------------------------------
+
+
+@backends()
+def test_a_with_or_ends_the_motion_once_it_holds_and_moves_no_other_axis(make):
+    # Down onto the block until ZFORCE reaches 3 N or XFORCE passes 5 N: the
+    # first, on Z; X does not comply (an OR makes no axis comply).
+    tol = make.promises
+    b, r = run_with(make, "(CHANGE Z BY -0.5 WITH (OR (ZFORCE = (NEWTON 3)) (XFORCE > (NEWTON 5))))", Z=1, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE
+    assert abs(rec.result.forces.z) == tol.tripped(3.0, tol.overshoot_guarded)
+    assert rec.result.displacement("X") == 0.0
+    assert b.position("Z") == tol.near(BLOCK_TOP, tol.contact + tol.compliance * 3.0)
+
+
+@backends(kinematic_fails="the kinematic backend does not comply within a range of forces (MotionCommand.comply_range)")
+def test_a_complying_axis_with_a_force_limit_yields_only_past_it_and_rides_up_the_incline(make):
+    # As the behaviour suite's incline, with Z told to stay below 1 N rather
+    # than to carry 0: it holds until the ramp presses it with 1 N, then rides
+    # up the ramp pressing with about that.
+    tol = make.promises
+    travel = 0.6 * INCH
+    b, r = run_with(make, "(CHANGE X BY 0.6 WITH (ZFORCE < (NEWTON 1)))", X=2.9, Z=0.3, G=0)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.POSITION
+    assert rec.result.displacement("X") == tol.near(travel, tol.position)
+    slope = math.tan(math.radians(20))
+    assert abs(rec.result.forces.z) == tol.near(1.0, tol.comply + tol.comply_lag * slope * tol.speed)
+    _, r2 = run(make, "(CHANGE X BY 0.6 WHILE (XFORCE < DETECT-CONTACT))", X=2.9, Z=0.3, G=0)
+    first = r2.trace[0].result.displacement("X")
+    assert rec.result.displacement("Z") == tol.near(slope * (travel - first), tol.follow + tol.compliance * 1.0)
+
+
+# --- 9. torques -------------------------------------------------------------------------------------------
+
+
+@backends()
+def test_a_force_threshold_on_a_torque_is_that_force_at_one_inch(make):
+    # The thesis's (CHANGE R BY ... WHILE (RFORCE < "detect-contact")), V.4:
+    # closed fingers turned toward the wall stop when the torque reaches 4 oz at
+    # one inch (0.028 N m), not 1.11 N m.
+    tol = make.promises
+    b, r = run(make, "(CHANGE R BY (DEGREE 45) WHILE (RFORCE < DETECT-CONTACT))\n(GETHF RFORCE)",
+               X=-3.75 + 0.1, Z=1.3, G=0, R=math.pi / 2)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE and "WALL" in rec.result.contacts
+    assert abs(rec.result.forces.rz) == tol.tripped(4 * OUNCE * INCH, tol.overshoot_torque)
+    assert r.value.si == rec.result.forces.rz and r.value.dim.value == "torque"
