@@ -22,7 +22,6 @@ from lama.sim.protocol import AllOf, AnyOf, ForceTest, NoneOf, Termination
 from lama.units import Dimension
 
 from .fakes import LITTLE_ROBOT, ScriptedBackend, contact
-from .reader_patch import read_with
 
 INCH = 0.0254
 OUNCE = 0.27801385095378
@@ -362,7 +361,7 @@ def test_a_combined_guard_is_sent_as_one_condition():
 
 def with_run(text, backend=None):
     backend = backend or ScriptedBackend()
-    return run_program(read_with(text, "t.llama"), backend), backend
+    return run_program(read_program(text, "t.llama"), backend), backend
 
 
 def test_a_with_or_is_a_stop_condition_and_makes_no_axis_comply():
@@ -426,7 +425,7 @@ def test_a_with_not_of_an_equality_is_refused_before_anything_moves():
     b = ScriptedBackend()
     text = "(CHANGE X BY 0.1)\n(CHANGE X BY 1 WITH (OR (ZFORCE > 1) (NOT (YFORCE = 0))))"
     with pytest.raises(LlamaSyntaxError, match="names no force to reach") as info:  # by the reader or the check
-        run_program(read_with(text, "t.llama"), b)
+        run_program(read_program(text, "t.llama"), b)
     assert (info.value.span.line, info.value.span.column) == (2, 43) and b.commands == []
 
 

@@ -9,7 +9,6 @@ from lama.llama import LlamaSyntaxError, read_program
 from lama.llama import tree as T
 from lama.llama.reader import read_expression
 
-from .reader_patch import NEEDS_BOOLEAN_WITH, NEEDS_TRIPLES
 
 
 def one(text):
@@ -219,7 +218,6 @@ WITH_GOOD = [
 ]
 
 
-@NEEDS_BOOLEAN_WITH
 @pytest.mark.parametrize("text, tree", WITH_GOOD, ids=[g[0][:40] for g in WITH_GOOD])
 def test_with_reads_any_boolean_combination_of_force_tests(text, tree):
     assert one(text) == tree
@@ -233,13 +231,11 @@ WITH_BAD = [
 ]
 
 
-@NEEDS_BOOLEAN_WITH
 @pytest.mark.parametrize("text, line, column, message", WITH_BAD, ids=[b[0][:40] for b in WITH_BAD])
 def test_with_refuses_what_no_motion_can_make_true_at_its_position(text, line, column, message):
     test_malformed_programs_raise_at_the_exact_position(text, line, column, message)
 
 
-@NEEDS_TRIPLES
 def test_a_list_of_three_that_is_not_a_call_is_a_plain_triple():
     assert one("(1 2 3)") == T.Triple((T.Num(1), T.Num(2), T.Num(3)))
     reff = one("(REFF (0.5 0 0.5) ((* 2 PI/4) 0 0) TABLE)")

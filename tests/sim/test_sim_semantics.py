@@ -8,8 +8,7 @@ is marked ``xfail(strict=True)`` with the reason, so that it turns into a
 failure (to unmark) the day it does.  The cell is this module's own: a block,
 a wall, a 20 degree ramp (as tests/sim/cell.py has them) and a reach that ends
 1.5 in above the table, so that a motion past the reach meets its limit within
-a few tenths of an inch.  Programs whose WITHs the reader does not read yet are
-read by :func:`tests.llama.reader_patch.read_with`.
+a few tenths of an inch.
 """
 
 import math
@@ -22,7 +21,6 @@ from lama.llama import LlamaRuntimeError, read_program, run_program
 from lama.read import loads
 from lama.sim.protocol import Termination
 
-from tests.llama.reader_patch import read_with
 
 from .cell import BACKENDS, INCH, inches
 
@@ -73,7 +71,7 @@ def run(make, program, **start):
 def run_with(make, program, **start):
     """As :func:`run`, the program's WITHs any boolean combination (no WHILE in it)."""
     backend = make(world(), inches(**start))
-    result = run_program(read_with(PREAMBLE + program, "semantics.llama"), backend)
+    result = run_program(read_program(PREAMBLE + program, "semantics.llama"), backend)
     return backend, result
 
 

@@ -18,9 +18,10 @@ The forms (LANGUAGE.md 8):
   ``(SIMULT motion ...)`` with each axis at most once.  A force condition is a
   test ``(force op threshold)`` (``op`` one of ``< > = <= >=``; the prefix
   spelling ``(op force threshold)`` is read as the same test) or an ``AND``,
-  ``OR`` or ``NOT`` of conditions.  After WITH it must be one ``=`` test or an
-  AND of ``=`` tests, each force at most once ("move in such a way as to make
-  the force condition true": a value to hold, not a bound).
+  ``OR`` or ``NOT`` of conditions, after WHILE and WITH alike (appendix 1: "a
+  boolean combination of force tests"); after WITH, but a NOT of an ``=``
+  test, which names no force to move to
+  (:func:`lama.llama.force_options.check_with`, docs/semantics.md 3).
 - ``(CONTACT? axis min max)``, ``(GETHF reading)``, ``(ERROR [message])``.
 - ``(SETQ name value)``, ``(DEFUN name (param ...) body ...)`` (top level
   only), ``(COND (test body ...) ...)``, ``(PROG (var ...) statement-or-tag ...)``
@@ -32,7 +33,8 @@ The forms (LANGUAGE.md 8):
 - Quantities: ``(INCH x)``, ``(DEGREE x)``, ``(OUNCE x)`` and every wrapper of
   :data:`lama.units.WRAPPERS`; ``(INCH (x y z))`` is a triple when the wrapped
   list's first item is not a symbol (a number or a list), else the list is an
-  expression (a call) in that unit.
+  expression (a call) in that unit.  A list of three items whose first is not
+  a symbol is a plain triple ``(x y z)`` (REFF's, appendix 1).
 - Atoms: numbers; ``PI``, ``-PI``, ``PI/k``, ``-PI/k`` (read as numbers);
   strings; ``T``; ``NIL`` and ``()``; any other symbol is a variable.
 
@@ -56,6 +58,7 @@ from lama.errors import LamaSyntaxError as SexprSyntaxError
 from lama.llama import names as N
 from lama.llama import tree as T
 from lama.llama.errors import LlamaSyntaxError
+from lama.llama.force_options import check_with, pushes_own
 from lama.read.sexpr import FeaturePath, Keyword, Node, Number, Separator, SList, String, Symbol, parse, to_text
 from lama.read.source import read_source
 
@@ -140,7 +143,10 @@ def expand(node: Node, ctx: _Context) -> T.Expr:
         return T.Bool(False, span)
     head = node.items[0]
     if not isinstance(head, Symbol):
-        raise _fail(f"expected a function name or a special form at the head of the list, found {_describe(head)}", head)
+        if len(node.items) == 3:
+            return T.Triple(tuple(expand(i, ctx.inner()) for i in node.items), span)
+        raise _fail(f"expected a function name or a special form at the head of the list, or a triple (x y z), "
+                    f"found {_describe(head)}", head)
     name = head.name
     if name == "DEFUN":
         return _defun(node, ctx)
@@ -384,37 +390,15 @@ def _motion(node: SList, ctx: _Context) -> T.Motion:
         else:
             raise _fail(f"expected {key}, WHILE or WITH in the motion, found {_describe(item)}; {shape}", item)
     if mode == "WITH":
-        _check_with(condition, axis)
+        check_with(condition, axis)
     if amount is None:
         own = N.AXIS_FORCE[N.canonical_axis(axis)]
-        if mode != "WITH" or own not in _with_forces(condition):
+        if mode != "WITH" or not pushes_own(condition, axis):
             raise _fail(
                 f"expected {key} and an amount: only a force-driven motion (WITH ({own} = force)) may leave it out; {shape}",
                 node,
             )
     return T.Motion(verb, axis, amount, mode, condition, node.span)
-
-
-def _with_forces(cond: T.ForceCondition | None) -> tuple[str, ...]:
-    tests = (cond,) if isinstance(cond, T.ForceTest) else cond.items if isinstance(cond, T.ForceAnd) else ()
-    return tuple(N.canonical_force(t.force) for t in tests)
-
-
-def _check_with(cond: T.ForceCondition | None, axis: str) -> None:
-    tests = (cond,) if isinstance(cond, T.ForceTest) else cond.items if isinstance(cond, T.ForceAnd) else None
-    if tests is None or not all(isinstance(t, T.ForceTest) for t in tests):
-        raise LlamaSyntaxError(
-            "expected after WITH one force test (FORCE = value) or an AND of them: a force-driven motion holds values",
-            cond.span if cond is not None else None,
-        )
-    seen: list[str] = []
-    for t in tests:
-        if t.op != "=":
-            raise LlamaSyntaxError(f"expected (= ...) tests after WITH, found the test {t.force} {t.op}", t.span)
-        f = N.canonical_force(t.force)
-        if f in seen:
-            raise LlamaSyntaxError(f"expected each force once after WITH, found {t.force} twice", t.span)
-        seen.append(f)
 
 
 def _force_condition(node: Node, ctx: _Context) -> T.ForceCondition:
