@@ -16,7 +16,7 @@ import pytest
 from lama.llama import LlamaSyntaxError, read_program, run_program
 from lama.sim.protocol import ManipulatorBackend, Termination
 
-from lama.sim.physics.constants import CLAMP_FORCE, GRIP_FORCE
+from lama.sim.physics.constants import CLAMP_FORCE, GRIP_FORCE, ROTATION_SPEED_GUARDED
 
 from .cell import BACKENDS, HOLD_CELL, IN_VISE_CELL, INCH, JAM_CELL, inches, world, world_of
 
@@ -376,3 +376,45 @@ def test_a_simult_moves_the_hand_and_the_vise_at_once(make):
     assert (b.position("Z"), b.position("VG")) == (tol.near(3.3 * INCH, tol.position), tol.near(1.25 * INCH, tol.position))
     assert b.world.parts["HELD"].holder == "HAND" and b.world.parts["JAWED"].holder is None
     assert b.world.parts["HELD"].pose.translation[2] == tol.near(3.5 * INCH, tol.contact)
+
+
+# --- compliance in rotation (thesis V.1.1, fig. 5.2: MATE and PUSH-INTO) ---------------------------
+
+
+@every_backend
+def test_r_complies_while_the_hand_pushes_and_turns_the_fingers_flat_on_a_wall(make):
+    # The open fingers (1 in apart), turned 5 degrees off the wall's face, are
+    # pushed into it with R holding no torque: the leading corner, 0.74 in from
+    # the hand's axis, meets the face and R yields until both fingers lie flat on
+    # it (R at 90 degrees, the fingers' 0.1 in thickness from the face); then X
+    # pushes to its 3 N.
+    tol = make.promises
+    b, r = run(make, "(CHANGE X BY -0.3 WITH (AND (XFORCE = (NEWTON 3)) (RFORCE = 0)))",
+               X=-3.5, Z=1.3, G=1, R=math.pi / 2 + math.radians(5))
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE
+    assert abs(rec.result.forces.x) == tol.tripped(3.0, tol.overshoot_guarded)
+    # Flat to the contact's precision at the corner, 0.74 in out.
+    assert b.position("R") == tol.near(math.pi / 2, tol.angle + tol.contact / (0.74 * INCH))
+    assert b.position("X") == tol.near((-3.75 + 0.05) * INCH, tol.contact)
+    assert "WALL" in rec.result.contacts
+
+
+@every_backend
+def test_a_turn_with_a_pressing_axis_keeps_pressing_the_surface_it_turns_against(make):
+    # The closed fingers lie along y, 0.01 in from the wall's face; R turns 5
+    # degrees while X presses 1 N toward the wall: X seeks the face and yields
+    # to the turning corner, ending where the turned fingers reach,
+    # 0.25 sin 5 + 0.05 cos 5 in from the face, still pressing.
+    tol = make.promises
+    b, r = run(make, "(CHANGE R BY (DEGREE 5) WITH (AND (XFORCE = (NEWTON -1)) (YFORCE = 0)))\n(GETHF XFORCE)",
+               X=-3.69, Z=1.3, G=0, R=math.pi / 2)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.POSITION
+    assert b.position("R") == tol.near(math.pi / 2 + math.radians(5), tol.angle + 1e-12)
+    reach = 0.25 * math.sin(math.radians(5)) + 0.05 * math.cos(math.radians(5))
+    assert b.position("X") == tol.near((-3.75 + reach) * INCH, tol.contact)
+    # The corner runs from the face at R's speed times its 0.255 in lever; a
+    # complying axis following it lags by that speed over its admittance.
+    lag = tol.comply_lag * ROTATION_SPEED_GUARDED * 0.255 * INCH
+    assert r.value.si == tol.near(-1.0, tol.comply + lag)

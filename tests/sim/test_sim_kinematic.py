@@ -2,9 +2,19 @@
 limits, the vise, what it refuses, and its stop-force rule."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+from lama.constraints.placement import build_world
+from lama.llama import read_file
+from lama.read import loads
+from lama.read.relations import read_relation
+from lama.read.sexpr import parse
+from lama.sim.start import Sampling
+from lama.tolerances import OVERLAP_EPS
+from lama.verify.trial import Goal, Outcome, Trial, run_trial
 
 from lama.errors import LamaModelError
 from lama.llama import LlamaRuntimeError, read_program, run_program
@@ -81,10 +91,16 @@ def test_compliance_does_not_pass_a_face_square_to_the_motion():
     assert stop.displacement("Y") == 0.0 and stop.displacement("Z") == 0.0
 
 
-def test_a_pressing_axis_with_nothing_to_press_goes_to_its_limit_and_reads_zero():
+def test_a_pressing_axis_with_nothing_to_press_seeks_at_its_admittance_and_reads_zero():
+    # X's 0.5 in at the guarded speed take 6.35 s; Z, pressing 2 N upward, seeks
+    # at the physical backend's admittance (2e-3 (m/s)/N: 4 mm/s) all that time.
     b, r = run("(CHANGE X BY 0.5 WITH (ZFORCE = 2))", X=2, Z=1, G=0)
-    assert b.position("Z") == pytest.approx(K.DEFAULT_REACH_Z)
+    seconds = 0.5 * INCH / K.SPEED_GUARDED
+    assert b.position("Z") == pytest.approx(1 * INCH + 4e-3 * seconds)
     assert r.trace[0].result.forces.z == 0.0
+    # A longer press goes at most to the limit.
+    b, r = run("(CHANGE X BY 6 WITH (ZFORCE = 2))", X=2, Z=1, G=0)
+    assert b.position("Z") == pytest.approx(K.DEFAULT_REACH_Z)
 
 
 def test_the_vise_clamps_a_part_and_turns_it():
@@ -212,3 +228,23 @@ def test_a_jams_force_rises_on_the_driven_axis_and_spares_the_complying_ones():
     # A contact that cannot resist the drive (a floor under a sideways motion) holds nothing.
     floor = [-np.concatenate([np.array([0.0, 0.0, 1.0]), np.zeros(3)])]
     assert jam_wrench(floor, np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]), []) is None
+
+
+def test_inoues_program_assembles_on_the_kinematic_backend_at_the_nominal_pose_and_from_20_draws():
+    # examples/inoue/peg.llama (thesis V.1.1, fig. 5.2): DROP-INTO, MATE's turn with
+    # X and Y pressing and Z complying, PUSH-INTO with Y, Z and R complying (issue
+    # 10's acceptance: `lama run ... --backend kinematic --seed N` for N in 0..19).
+    root = Path(__file__).resolve().parents[2] / "examples" / "inoue"
+    model = loads((root / "cell.lama").read_text(), "cell.lama")
+    cell, _ = build_world(model.cell, dict(model.parts))
+    program = read_file(root / "peg.llama")
+    text = "(FITS-IN [PIN] [BLOCK HOLE])"
+    goal = Goal(read_relation(parse(text, "<goal>")[0], model.unit), text)
+    trials = [Trial(program, cell, (goal,), sampling=Sampling.none(), unit=model.unit)]
+    trials += [Trial(program, cell, (goal,), seed=seed, unit=model.unit) for seed in range(20)]
+    outcomes = []
+    for trial in trials:
+        result = run_trial(trial)
+        outcomes.append((trial.seed, result.outcome, result.message))
+        assert result.penetration.deepest <= OVERLAP_EPS  # rigid stops: nothing sinks into anything
+    assert all(o is Outcome.ASSEMBLED for _s, o, _m in outcomes), outcomes

@@ -56,16 +56,34 @@ The model (deterministic; every constant is documented where it is defined, in
   velocity over the complying axes is changed to the least one that keeps
   every touching contact from closing (a small quadratic programme solved
   exactly by active sets,
-  :func:`~lama.sim.kinematic.compliance.compliant_velocity`), so the hand
-  slides along inclined surfaces and chamfers and stays where it was pushed;
-  if no such velocity exists (a face square to the motion, a jam) the motion
-  is blocked and the force rises as above.  An axis told to hold a non-zero
-  force f presses: before the motion and every
-  :data:`PRESS_SEGMENT_RESOLUTIONS` resolutions of travel it moves in the
-  direction of f's sign until it touches (at most to its limit), then complies
-  as a free axis; it reads f while it touches and 0 when there is nothing to
-  press on.  A complying axis stops at its limit as at a wall.  Compliance is
-  modelled for the hand's X Y Z during hand translations only.
+  :func:`~lama.sim.kinematic.compliance.compliant_velocity`; a moving jaw or
+  finger closes on the hand with its own velocity), so the hand slides along
+  inclined surfaces and chamfers and stays where it was pushed; if no such
+  velocity exists (a face square to the motion, a jam) the motion is blocked
+  and the force rises as above.  An axis told to hold a non-zero force f
+  presses: before the motion and every :data:`PRESS_SEGMENT_RESOLUTIONS`
+  resolutions of travel it moves in the direction of f's sign until it touches
+  (at most to its limit), at the physical backend's admittance speed
+  (ADMITTANCE_TRANSLATION times ``|f|``, at most COMPLY_MAX_SPEED), then
+  complies as a free axis; it reads f while it touches and 0 when there is
+  nothing to press on.  A complying axis stops at its limit as at a wall.
+- *Compliance in rotation* (thesis V.1.1, fig. 5.2: MATE's ``(CHANGE R BY
+  (RADIAN -0.1) WITH (AND (XFORCE = f) (ZFORCE = 0) (YFORCE = -f)))``, PUSH-INTO's
+  ``(RFORCE = 0)``).  A hand motion that turns R while X, Y or Z comply, or
+  moves while R complies (holding a torque of 0), goes in steps that move no
+  point of the hand more than :data:`TURN_STEP_RESOLUTIONS` resolutions: the
+  driven axes take their step, the complying ones the least correction (a
+  rotation weighed by :data:`TURN_ROTATION_RADIUS`, the physical admittances'
+  ratio) that keeps every contact, its signed distance linearised in X Y Z R,
+  from closing (least-distance programming,
+  :func:`~lama.sim.kinematic.compliance.least_correction`); the state reached
+  is checked on the true distances and corrected again, the step halved where
+  that fails.  Pressing axes seek before every step as above.  Where no
+  correction lets the driven step through the motion is blocked and the force
+  rises as at any jam (R's torque held at 0 when R complies).  Compliance is
+  instantaneous here: a complying axis follows whatever the geometry asks,
+  where the physical backend's follows at its admittance and speed limit
+  (docs/semantics.md 10).
 - *Grip.*  Closing G moves the fingers toward each other.  A finger that meets
   a free part (one held by nothing) pushes it along (a centring grasp); when
   the part meets the other finger the grip is squeezing it: the force rises
@@ -83,7 +101,8 @@ The model (deterministic; every constant is documented where it is defined, in
   HELD-BY HAND or CLAMPED-BY VISE are squeezed from the start with the
   physical backend's :data:`~lama.sim.physics.constants.GRIP_FORCE` and
   :data:`~lama.sim.physics.constants.CLAMP_FORCE`
-  (:class:`KinematicOptions`), which GFORCE and VGFORCE read.  VRY turns the jaws and what they clamp about
+  (:class:`KinematicOptions`), which GFORCE and VGFORCE read (importing them
+  loads the physical package, MuJoCo with it).  VRY turns the jaws and what they clamp about
   the table's y axis through the vise's grip frame, while the base stays on
   the table and is no obstacle to what the jaws turn.  A hand motion does not
   push parts: a part in the way is a rigid stop.  The hand's own pieces (the
@@ -117,6 +136,10 @@ The model (deterministic; every constant is documented where it is defined, in
 """
 
 from lama.sim.kinematic.backend import (
+    TURN_CORRECTIONS,
+    TURN_MIN_STEP,
+    TURN_ROTATION_RADIUS,
+    TURN_STEP_RESOLUTIONS,
     GRIP_SPEED_FREE,
     GRIP_SPEED_GUARDED,
     MAX_EVENTS,
@@ -153,4 +176,8 @@ __all__ = [
     "SPEED_FREE",
     "SPEED_GUARDED",
     "STALL_TIME",
+    "TURN_CORRECTIONS",
+    "TURN_MIN_STEP",
+    "TURN_ROTATION_RADIUS",
+    "TURN_STEP_RESOLUTIONS",
 ]

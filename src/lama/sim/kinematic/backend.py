@@ -19,9 +19,18 @@ import numpy as np
 from lama.errors import LamaModelError
 from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.geometry.primitives import Cuboid
-from lama.sim.kinematic.compliance import JAM_RESIDUAL, compliant_velocity, jam_wrench, stop_force
+from lama.sim.kinematic.compliance import (
+    JAM_RESIDUAL,
+    compliant_velocity,
+    jam_wrench,
+    least_correction,
+    stop_force,
+)
 from lama.sim.physics.constants import (
+    ADMITTANCE_ROTATION,
+    ADMITTANCE_TRANSLATION,
     CLAMP_FORCE,
+    COMPLY_MAX_SPEED,
     GRIP_FORCE,
     GRIP_SPEED_FREE,
     GRIP_SPEED_GUARDED,
@@ -81,6 +90,18 @@ STALL_TIME = 1.0
 PRESS_SEGMENT_RESOLUTIONS = 10
 #: Contact events a compliant motion may meet before it is taken as jammed.
 MAX_EVENTS = 200
+#: Turning while complying (:meth:`KinematicBackend._turn_complying`): a step
+#: moves no point of the hand more than this many resolutions; its contacts are
+#: corrected at most TURN_CORRECTIONS times; a step halved below TURN_MIN_STEP
+#: resolutions is blocked.
+TURN_STEP_RESOLUTIONS = 1.0
+TURN_CORRECTIONS = 8
+TURN_MIN_STEP = 1e-3
+#: The radius (metres) that weighs a complying rotation against a complying
+#: translation in the least correction: the physical backend's admittances,
+#: sqrt(ADMITTANCE_TRANSLATION / ADMITTANCE_ROTATION) (a complying axis moves
+#: in proportion to its admittance times its force).
+TURN_ROTATION_RADIUS = math.sqrt(ADMITTANCE_TRANSLATION / ADMITTANCE_ROTATION)
 
 _HAND_AXES = ("X", "Y", "Z", "R", "G")
 _VISE_AXES = ("VRY", "VG")
@@ -549,13 +570,13 @@ class KinematicBackend(ManipulatorViews):
             s = 0.0
             blocked = False
             while s < 1.0 - ROUNDING_FRACTION:
-                if pressing:
+                chunk = min(segment, 1.0 - s)
+                if pressing:  # each pressing axis seeks at its speed over the segment to come
                     for c, f in pressing.items():
-                        step, touching = self._seek(scene, origin + moved, c, f)
+                        step, touching = self._seek(scene, origin + moved, c, f, self._press_speed(f) * chunk * T)
                         moved[c] += step
                         engaged[c] = touching
                     set_motions()
-                chunk = min(segment, 1.0 - s)
                 hit, _pairs = first_contact(scene, chunk)
                 step = min(hit, chunk)
                 limited_step = self._limit_compliance(step, st["a"], compliant, q0, moved)
@@ -803,12 +824,20 @@ class KinematicBackend(ManipulatorViews):
                         item.group = group
         return bool(joins)
 
-    def _seek(self, scene: Scene, origin: np.ndarray, c: int, f: float) -> tuple[float, bool]:
-        """Move the hand along axis ``c`` in the direction of ``f`` until it touches
-        (at most to the limit); (the signed distance moved, whether it touches)."""
+    @staticmethod
+    def _press_speed(f: float) -> float:
+        """How fast an axis pressing with ``f`` newtons seeks what it presses on: the
+        physical backend's admittance, ADMITTANCE_TRANSLATION times ``|f|``, at most
+        COMPLY_MAX_SPEED (metres a second)."""
+        return min(COMPLY_MAX_SPEED, ADMITTANCE_TRANSLATION * abs(f))
+
+    def _seek(self, scene: Scene, origin: np.ndarray, c: int, f: float, most: float = math.inf) -> tuple[float, bool]:
+        """Move the hand along axis ``c`` in the direction of ``f`` until it touches,
+        at most ``most`` metres and to the limit; (the signed distance moved,
+        whether it touches)."""
         axis = "XYZ"[c]
         lo, hi = self._true_limits(axis)
-        room = (hi - origin[c]) if f > 0 else (origin[c] - lo)
+        room = min(most, (hi - origin[c]) if f > 0 else (origin[c] - lo))
         if room <= 0.0:
             return 0.0, False
         saved = dict(scene.motions)
@@ -857,6 +886,205 @@ class KinematicBackend(ManipulatorViews):
     def _field(axis: str) -> str:
         return AXIS_FIELD[axis]
 
-    # --- turning while complying (thesis V.1.1's MATE and PUSH-INTO) ------------------------------
+    # --- turning while complying (thesis V.1.1: MATE and PUSH-INTO) --------------------------------
     def _turn_complying(self, targets, pushes, guard, bounds, base, comply, guarded) -> MotionResult:
-        raise MotionRejected("the kinematic backend complies only while the hand translates", next(iter(comply)))
+        """A hand motion that turns R while other axes comply, or moves while R
+        complies (MATE's ``(CHANGE R BY (RADIAN -0.1) WITH (AND (XFORCE = ...) ...))``,
+        PUSH-INTO's ``(CHANGE X BY ... WITH (AND ... (RFORCE = 0)))``, fig. 5.2).
+
+        Quasi-static, in steps that move no point of the hand more than
+        :data:`TURN_STEP_RESOLUTIONS` resolutions: each driven axis takes its
+        step (its own speed); the complying axes take the least correction (the
+        physical backend's admittances as the metric,
+        :data:`TURN_ROTATION_RADIUS`) that keeps every contact of the hand, its
+        signed distance linearised in X Y Z R, from closing
+        (:func:`~lama.sim.kinematic.compliance.least_correction`); the state
+        reached is checked on the true distances and corrected again, the step
+        halved where that fails.  A pressing axis seeks contact before every
+        step, as in translation.  Where no correction lets any of the driven step
+        through, the motion is blocked and the force rises as at any jam."""
+        if any(a in targets for a in ("G", "VG", "VRY")):
+            axis = next(a for a in ("G", "VG", "VRY") if a in targets)
+            raise MotionRejected("the kinematic backend complies in rotation only while the hand alone moves", axis)
+        if comply.get("R", 0.0) != 0.0:
+            raise MotionRejected("the kinematic backend turns R to hold a torque of 0 only, not to press", "R")
+        q0 = dict(self._q)
+        world = self._world
+        axes = ("X", "Y", "Z", "R")
+        rem = {a: d for a, d in targets.items() if d != 0.0}
+        speed = {a: self._speed(a, guarded) for a in rem}
+        groups = {"HAND:WRIST": H, "HAND:FINGER-1": H, "HAND:FINGER-2": H}
+        for name in world.carried_by("HAND"):
+            groups[name] = H
+        items = self._scene_items(groups)
+        scene = Scene(items, {}, self._probe(), False)
+        hand = [i for i in items if i.group == H]
+        others = [i for i in items if i.group != H and not (i.owner == "HAND")]
+        free = [axes.index(a) for a in comply]  # the complying components of (x, y, z, r)
+        pressing = {axes.index(a): f for a, f in comply.items() if f != 0.0}
+        res = self._manipulator.resolution
+        ell = TURN_STEP_RESOLUTIONS * res
+        origin = np.array([q0["X"], q0["Y"], q0["Z"]])
+        moved = np.zeros(4)  # x, y, z of the origin, and r
+        weights = np.array([1.0, 1.0, 1.0, TURN_ROTATION_RADIUS ** 2])
+        engaged: dict[int, bool] = {}
+        forces = base
+        termination = Termination.POSITION
+        elapsed = 0.0
+        stalled: set[str] = set()
+
+        def reach() -> float:
+            o = origin + moved[:3]
+            return max(float(np.max(np.linalg.norm((i.verts - o)[:, :2], axis=1))) for i in hand)
+
+        def motion(delta: np.ndarray) -> GroupMotion:
+            return GroupMotion(delta[:3].copy(), np.array([0.0, 0.0, delta[3]]), origin + moved[:3])
+
+        def pairs(margin: float) -> list[tuple[Item, Item]]:
+            lo = np.min([i.lo for i in hand], axis=0) - margin
+            hi = np.max([i.hi for i in hand], axis=0) + margin
+            close = [o for o in others if np.all(o.lo <= hi) and np.all(lo <= o.hi)]
+            return [(h, o) for h in hand for o in close if near(h, o, margin)]
+
+        def linear(near_pairs, delta: np.ndarray):
+            """Each pair's signed distance at ``delta`` and its gradient in (x, y, z, r)."""
+            scene.motions[H] = motion(delta)
+            o = origin + moved[:3] + delta[:3]
+            out = []
+            for h, other in near_pairs:
+                d, n, p = scene.distance(h, other, 1.0)
+                n = snap(n)
+                out.append((d, np.array([n[0], n[1], n[2], float(np.cross(p - o, n)[2])]), n, p))
+            scene.motions.clear()
+            return out
+
+        def correction(lin, step: np.ndarray, trust: float) -> np.ndarray | None:
+            """The least complying correction with every contact open after ``step``."""
+            n = len(free)
+            rows, rhs = [], []
+            for d, J, _n, _p in lin:
+                rows.append(J[free])
+                rhs.append(-d - float(J @ step))
+            for k, c in enumerate(free):  # the trust region, and the complying axes' limits
+                unit = np.zeros(n)
+                unit[k] = 1.0
+                span = trust / (TURN_ROTATION_RADIUS if c == 3 else 1.0)
+                lo, hi = -span, span
+                if c < 3:
+                    tlo, thi = self._true_limits(axes[c])
+                    pos = q0[axes[c]] + moved[c] + step[c]
+                    lo, hi = max(lo, tlo - pos), min(hi, thi - pos)
+                rows += [unit, -unit]
+                rhs += [lo, -hi]
+            x = least_correction(np.array(rows).reshape(len(rows), n), np.array(rhs), weights[free])
+            if x is None:
+                return None
+            out = np.zeros(4)
+            out[free] = x
+            return out
+
+        def settle(near_pairs, delta: np.ndarray) -> np.ndarray | None:
+            """``delta`` corrected until no pair penetrates (or None)."""
+            for _ in range(TURN_CORRECTIONS):
+                lin = linear(near_pairs, delta)
+                if min((d for d, *_ in lin), default=1.0) >= -OVERLAP_EPS:
+                    return delta
+                fix = correction(lin, np.zeros(4), ell)
+                if fix is None:
+                    return None
+                delta = delta + fix
+            lin = linear(near_pairs, delta)
+            return delta if min((d for d, *_ in lin), default=1.0) >= -OVERLAP_EPS else None
+
+        def apply(delta: np.ndarray) -> None:
+            scene.motions[H] = motion(delta)
+            scene.advance(1.0)
+            scene.motions.clear()
+            moved[:] += delta
+
+        while True:
+            moving = [a for a in rem if rem[a] != 0.0 and a not in stalled]
+            if not moving:
+                break
+            T = min(abs(rem[a]) / speed[a] for a in moving)
+            vel = np.array([math.copysign(speed[a] * T, rem[a]) if a in moving else 0.0 for a in axes])
+            arriving = [a for a in moving if abs(rem[a]) / speed[a] <= T * (1.0 + ROUNDING_FRACTION)]
+            s = 0.0
+            blocked = False
+            h = 1.0
+            while s < 1.0 - ROUNDING_FRACTION:
+                size = max(float(np.linalg.norm(vel[:3])), abs(vel[3]) * reach(), MOTION_SCALE_FLOOR)
+                h = min(h * 2.0, ell / size, 1.0 - s)
+                for c, f in pressing.items():  # press: seek contact along the axis, at its speed
+                    scene.motions[H] = motion(np.zeros(4))
+                    step, touching = self._seek(scene, origin + moved[:3], c, f, self._press_speed(f) * h * T)
+                    scene.motions.clear()
+                    moved[c] += step
+                    engaged[c] = touching
+                near_pairs = pairs(3.0 * ell + CONTACT_GAP)
+                lin0 = linear(near_pairs, np.zeros(4))
+                while True:
+                    step = vel * h
+                    fix = correction(lin0, step, 2.0 * ell)
+                    delta = None if fix is None else settle(near_pairs, step + fix)
+                    if delta is not None:
+                        break
+                    h /= 2.0
+                    if h * size < TURN_MIN_STEP * res:
+                        break
+                if delta is None:
+                    blocked = True
+                    break
+                apply(delta)
+                s += h
+            elapsed += s * T
+            for k, a in enumerate(axes):
+                if a in moving:
+                    rem[a] = 0.0 if (a in arriving and not blocked) else rem[a] - vel[k] * s
+            if not blocked:
+                continue
+            # --- a jam: the force rises on the driven axes, the complying ones hold theirs
+            now = base
+            for c, f in pressing.items():
+                if engaged.get(c):
+                    now = replace(now, **{"xyz"[c]: f})
+            o = origin + moved[:3]
+            rows = []
+            for d, _J, n, p in linear(pairs(CONTACT_GAP * 10.0), np.zeros(4)):
+                if d <= CONTACT_GAP * 10.0:
+                    rows.append(-np.concatenate([n, np.cross(p - o, n)]))
+            drive = np.array([vel[0], vel[1], vel[2], 0.0, 0.0, vel[3]])
+            comps = [(0, 1, 2, 5)[c] for c in free if c == 3 or not self._limit_walls({c: 0.0}, q0, moved)]
+            jam = jam_wrench(rows, drive, comps)
+            if jam is None:
+                jam = np.sign(drive)
+            coeffs = {k: float(v) for k, v in zip(("x", "y", "z", "rx", "ry", "rz"), jam) if abs(v) > JAM_RESIDUAL}
+            lam, forces = stop_force(now, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, *bounds)
+            if lam is not None:
+                termination = Termination.FORCE
+                break
+            termination = Termination.TIME
+            base = forces
+            held = {a for a in moving if abs(coeffs.get(self._field(a), 0.0)) > JAM_RESIDUAL}
+            stalled |= held or set(moving)
+        if termination is Termination.POSITION:
+            forces = base
+            for c, f in pressing.items():
+                if engaged.get(c):
+                    forces = replace(forces, **{"xyz"[c]: f})
+        # --- the new state ------------------------------------------------------------------
+        q = self._q
+        for k, a in enumerate(axes):
+            q[a] = q0[a] + float(moved[k])
+        hand_delta = (Frame.translation_only(origin + moved[:3]) @ Frame(rot_z(moved[3]), None, check=False)
+                      @ Frame.translation_only(-origin))
+        for name in self.held():
+            world = world.moved(name, hand_delta @ world.parts[name].pose)
+        self._world = world
+        self._forces = forces
+        contacts = [(h_, o_) for (h_, o_), (d, *_r) in zip(pairs(CONTACT_GAP * 10.0), linear(pairs(CONTACT_GAP * 10.0), np.zeros(4)))
+                    if d <= CONTACT_GAP]
+        displacements = {a: float(q[a] - q0[a]) for a in axes if q[a] != q0[a]}
+        duration = elapsed + (self._options.stall_time if termination is Termination.TIME else 0.0)
+        names = tuple(sorted({o_.owner for _h, o_ in contacts} - {"HAND"}))
+        return MotionResult(termination, displacements, forces, duration, names)

@@ -3,6 +3,8 @@
 :func:`compliant_velocity`: the least velocity over the complying axes that
 keeps every touching contact from closing, a small quadratic programme solved
 exactly by active sets (:mod:`lama.sim.kinematic`, "Compliance").
+:func:`least_correction`: the least correction of the complying axes that
+keeps linearised contacts open (the hand turning while it complies).
 :func:`jam_wrench`: the reading per unit force at a jam (the driven axes
 resisted, the complying ones at their commanded force).
 :func:`stop_force`: the least magnitude of a rising contact force at which a
@@ -32,6 +34,11 @@ MAX_FORCE = 50.0
 #: a unit equation is about the ridge times the forces, far below this).
 JAM_RIDGE = 1e-10
 JAM_RESIDUAL = 1e-6
+#: Least-distance programming (:func:`least_correction`): a residual's last
+#: component within this of 0 means the constraints are inconsistent, and an
+#: answer may miss a unit-scaled row by this (relative to the largest right-hand
+#: side, at least 1).
+LDP_EPS = 1e-12
 
 
 def compliant_velocity(u: np.ndarray, axes: list[int], walls: list[np.ndarray],
@@ -69,6 +76,44 @@ def compliant_velocity(u: np.ndarray, axes: list[int], walls: list[np.ndarray],
                 if best is None or float(a @ a) < float(best @ best):
                     best = a
     return best
+
+
+def least_correction(G: np.ndarray, h: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray | None:
+    """The least ``x`` (``sum weights_j x_j^2``, default Euclidean) with ``G x >= h``,
+    or None when no ``x`` satisfies it.
+
+    Least-distance programming by non-negative least squares (Lawson and
+    Hanson, *Solving Least Squares Problems*, ch. 23): with ``E = [G^T; h^T]`` and
+    ``f = (0, ..., 0, 1)``, the residual ``r = E u - f`` of the least ``|E u - f|``
+    over ``u >= 0`` is 0 exactly when the constraints are inconsistent, and
+    otherwise ``x = -r[:n] / r[n]``.  Each row is scaled to unit norm first, and
+    the answer is checked against the rows to within :data:`LDP_EPS` of their scale.
+    """
+    G = np.asarray(G, dtype=float)
+    h = np.asarray(h, dtype=float)
+    m, n = G.shape
+    if m == 0:
+        return np.zeros(n)
+    scale = np.ones(n) if weights is None else 1.0 / np.sqrt(np.asarray(weights, dtype=float))
+    Gs = G * scale  # x = scale * y: the least |y| is the least weighted x
+    norms = np.linalg.norm(Gs, axis=1)
+    keep = norms > 0.0
+    if np.any(h[~keep] > 0.0):
+        return None  # a row 0 >= h > 0
+    Gs, hs = Gs[keep] / norms[keep, None], h[keep] / norms[keep]
+    if Gs.shape[0] == 0:
+        return np.zeros(n)
+    E = np.vstack([Gs.T, hs[None, :]])
+    f = np.zeros(n + 1)
+    f[n] = 1.0
+    u, _ = nnls(E, f, maxiter=50 * (n + 1 + Gs.shape[0]))
+    r = E @ u - f
+    if abs(r[n]) <= LDP_EPS:
+        return None
+    y = -r[:n] / r[n]
+    if np.any(Gs @ y < hs - LDP_EPS * max(1.0, float(np.max(np.abs(hs))))):
+        return None
+    return y * scale
 
 
 def jam_wrench(rows: list[np.ndarray], drive: np.ndarray, comply: list[int]) -> np.ndarray | None:
