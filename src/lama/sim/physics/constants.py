@@ -47,8 +47,11 @@ STALL_DISTANCE = 0.001 * INCH
 STALL_ANGLE = 1e-3
 #: Seconds without perceptible motion after which a motion is aborted (TIME).
 STALL_TIME = 0.25
-#: The longest any motion runs, seconds of simulated time (then TIME).
-MAX_MOTION_TIME = 60.0
+#: The longest any motion runs, seconds of simulated time (then TIME): longer
+#: than any motion within a reach (the 24 in table's diagonal, 34 in, at the
+#: guarded 2 mm/s takes 430 s), so that a guarded motion to the limit of its
+#: reach ends there by POSITION, as on the kinematic backend (docs/semantics.md 8).
+MAX_MOTION_TIME = 600.0
 #: After a motion stopped on a contact (FORCE, TIME) the axes hold where they
 #: stopped for this long (seconds) at the next motion's start, while the contact
 #: force relaxes, so that its tests start from the reading at rest, not from the
