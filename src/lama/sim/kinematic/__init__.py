@@ -130,9 +130,17 @@ The model (deterministic; every constant is documented where it is defined, in
   drawn positioning error (its encoders read the commanded position, without
   the error).  Motions are then exact (no RESOLUTION rounding), readings exact
   (the drawn sensor bias and noise are the physical sensor's).
+- *Complying within a range* (:attr:`~lama.sim.protocol.MotionCommand.comply_range`,
+  docs/semantics.md 3).  A range that holds 0 (WITH (ZFORCE < 1): a force
+  limit) leaves the axis holding still until, at a block, its reading would
+  pass the range before anything ends the motion; from there it complies as a
+  free axis and reads the bound it passed while a contact pushes it.  A range
+  that does not (WITH (ZFORCE > 2)) presses with its bound nearest 0, as above,
+  never yields back, and holds at a jam (its reading may rise past the bound).
 - Not modelled: rotations other than R and VRY, friction, pushing by the
-  hand, complying within a range of forces
-  (:attr:`~lama.sim.protocol.MotionCommand.comply_range`, refused).
+  hand; complying within a range while R turns or complies (refused), pressing
+  with a torque (RFORCE other than 0 while R complies, refused), complying in
+  rotation while the grip or the vise moves (refused).
 """
 
 from lama.sim.kinematic.backend import (

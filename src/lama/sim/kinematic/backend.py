@@ -21,6 +21,7 @@ from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.geometry.primitives import Cuboid
 from lama.sim.kinematic.compliance import (
     JAM_RESIDUAL,
+    MAX_FORCE,
     compliant_velocity,
     jam_wrench,
     least_correction,
@@ -70,6 +71,7 @@ from lama.spatial.world import Placed, World
 from lama.tolerances import (
     LENGTH_EPS,
     MOTION_SCALE_FLOOR,
+    NORMAL_SNAP,
     OVERLAP_EPS,
     PRESS_SEGMENT_FLOOR,
     PROBE_FRACTION,
@@ -367,9 +369,6 @@ class KinematicBackend(ManipulatorViews):
         for axis in tuple(comply) + tuple(command.comply_range):
             if axis not in ("X", "Y", "Z", "R"):
                 raise MotionRejected(f"the kinematic backend complies along X, Y, Z and R, found {axis}", axis)
-        if command.comply_range:
-            axis = next(iter(command.comply_range))
-            raise MotionRejected("the kinematic backend complies to a force, not within a range of forces", axis)
         if ("VRY" in targets or "VG" in targets) and self._world.vise is None:
             raise MotionRejected("expected a vise in the cell", "VRY" if "VRY" in targets else "VG")
         bounds = (command.emergency_stop, command.torque_bound)
@@ -384,9 +383,13 @@ class KinematicBackend(ManipulatorViews):
         base = self._base()
         if self._clamped_held and any(targets.get(a, 0.0) for a in ("X", "Y", "Z", "R")):
             return self._ended(self._held_fast(targets, pushes, guard, bounds, base))
-        if "R" in comply or (comply and targets.get("R", 0.0)):
+        ranges = dict(command.comply_range)
+        if "R" in comply or "R" in ranges or ((comply or ranges) and targets.get("R", 0.0)):
+            if ranges:
+                axis = next(iter(ranges))
+                raise MotionRejected("the kinematic backend turns while complying to a force, not within a range", axis)
             return self._ended(self._turn_complying(targets, pushes, guard, bounds, base, comply, guarded))
-        return self._ended(self._run(targets, pushes, guard, bounds, base, comply, guarded))
+        return self._ended(self._run(targets, pushes, guard, bounds, base, comply, guarded, ranges))
 
     def _base(self) -> Forces:
         """The reading at rest: the squeezes of what the grip and the vise hold."""
@@ -483,7 +486,7 @@ class KinematicBackend(ManipulatorViews):
         return SPEED_GUARDED if guarded else SPEED_FREE
 
     # --- the motion -------------------------------------------------------------------------
-    def _run(self, targets, pushes, guard, bounds, base, comply, guarded) -> MotionResult:
+    def _run(self, targets, pushes, guard, bounds, base, comply, guarded, ranges=None) -> MotionResult:
         """One motion statement, its axes each at its own speed (thesis V.1.3: "all
         the axes are independently servoed"): phases of constant velocities, each
         ending where an axis arrives; contact events inside a phase; compliance
@@ -515,6 +518,21 @@ class KinematicBackend(ManipulatorViews):
         origin = np.array([q0["X"], q0["Y"], q0["Z"]])
         compliant = {"XYZ".index(k): f for k, f in comply.items()}
         pressing = {c: f for c, f in compliant.items() if f != 0.0}
+        # Complying within a range (docs/semantics.md 3): one that holds 0 is a force
+        # limit (the axis holds until its reading would pass the range, then yields
+        # carrying that bound); one that does not presses with its bound nearest 0,
+        # never yields back, and holds at a jam.
+        limit_axes: dict[int, tuple[float, float]] = {}
+        press_axes: dict[int, float] = {}
+        for k, (lo, hi) in (ranges or {}).items():
+            c = "XYZ".index(k)
+            if lo <= 0.0 <= hi:
+                limit_axes[c] = (lo, hi)
+            else:
+                press_axes[c] = lo if lo > 0.0 else hi
+                compliant[c] = press_axes[c]
+                pressing[c] = press_axes[c]
+        yielded: dict[int, float] = {}
         pushers = ((F1, F2) if gripping and rem["G"] < 0 else ()) + ((J1, J2) if jawing and rem["VG"] < 0 else ())
         moved = np.zeros(3)  # the hand origin's displacement so far
         turned = dict.fromkeys(("R", "G", "VRY", "VG"), 0.0)
@@ -603,7 +621,7 @@ class KinematicBackend(ManipulatorViews):
                 if closing and pushers and self._push(scene, closing, pushed, groups, pushers):
                     continue
                 if compliant and not vel.get("R"):
-                    new = self._comply(scene, contacts, u, compliant, q0, moved)
+                    new = self._comply(scene, contacts, u, compliant, q0, moved, press_axes)
                     if new is not None:
                         st["a"] = new
                         set_motions()
@@ -621,10 +639,18 @@ class KinematicBackend(ManipulatorViews):
             for c, f in pressing.items():
                 if engaged.get(c):
                     now = replace(now, **{"xyz"[c]: f})
+            for c, f in yielded.items():
+                now = replace(now, **{"xyz"[c]: f})
             squeezing = gripping and rem.get("G", 0.0) < 0 and bool(self._squeezed(scene, pushed, contacts))
-            free = [c for c in compliant if not self._limit_walls({c: 0.0}, q0, moved)]
+            free = [c for c in compliant if c not in press_axes and not self._limit_walls({c: 0.0}, q0, moved)]
             coeffs = self._coefficients(scene, contacts, vel, origin + moved, squeezing, free)
             lam, forces = stop_force(now, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, *bounds)
+            passed = self._passed_limit(limit_axes, yielded, now, coeffs, lam)
+            if passed is not None:  # a force limit yields before anything trips: it complies from here on
+                c, bound = passed
+                yielded[c] = bound
+                compliant[c] = 0.0
+                continue
             if lam is not None:
                 termination = Termination.FORCE
                 break
@@ -632,12 +658,15 @@ class KinematicBackend(ManipulatorViews):
             base = forces  # the stalled axes hold at their servo's limit
             held = {a for a in moving if abs(coeffs.get(self._field(a), 0.0)) > JAM_RESIDUAL}
             stalled |= held or set(moving)
+        contacts = scene.contacts(scene.pairs(0.0))
         if termination is Termination.POSITION:
             forces = base
             for c, f in pressing.items():
                 if engaged.get(c):
                     forces = replace(forces, **{"xyz"[c]: f})
-        contacts = scene.contacts(scene.pairs(0.0))
+            for c, f in yielded.items():  # a yielded limit carries its bound while it is pushed
+                if any(abs(self._hand_normal(k)[c]) > NORMAL_SNAP for k in contacts if self._hand_normal(k) is not None):
+                    forces = replace(forces, **{"xyz"[c]: f})
         # --- the new state ------------------------------------------------------------------
         q = self._q
         for i, axis in enumerate("XYZ"):
@@ -682,11 +711,44 @@ class KinematicBackend(ManipulatorViews):
         names = tuple(sorted({c.other.owner for c in contacts} - moving_names))
         return MotionResult(termination, displacements, forces, duration, names)
 
-    def _comply(self, scene: Scene, contacts, u, compliant, q0, moved) -> np.ndarray | None:
+    @staticmethod
+    def _hand_normal(c: Contact) -> np.ndarray | None:
+        """A contact's normal toward the hand's side, or None when it is not the hand's."""
+        hand_mover = c.mover.group in _HAND_GROUPS
+        if hand_mover == (c.other.group in _HAND_GROUPS):
+            return None
+        return c.normal if hand_mover else -c.normal
+
+    def _passed_limit(self, limit_axes, yielded, now: Forces, coeffs, lam) -> tuple[int, float] | None:
+        """The force-limited axis whose reading first passes its range as the force of
+        a block rises, before the force ``lam`` at which the motion ends (None: it
+        stalls at MAX_FORCE), and the bound it passes; None if none does."""
+        best = None
+        end = MAX_FORCE if lam is None else lam
+        for c, (lo, hi) in limit_axes.items():
+            if c in yielded:
+                continue
+            k = "xyz"[c]
+            rate = coeffs.get(k, 0.0)
+            if rate == 0.0:
+                continue
+            bound = hi if rate > 0 else lo
+            at = (bound - getattr(now, k)) / rate
+            if 0.0 <= at <= end and (best is None or at < best[0]):
+                best = (at, c, bound)
+        return None if best is None else (best[1], best[2])
+
+    def _comply(self, scene: Scene, contacts, u, compliant, q0, moved, one_way=None) -> np.ndarray | None:
         """The least velocity of the complying axes that keeps every touching contact
         of the hand from closing (the contacts' walls, moving ones with their own
-        velocity; a complying axis at its limit a wall), or None."""
+        velocity; a complying axis at its limit a wall; one that presses within a
+        range, ``one_way``, never yields back), or None."""
         walls, floors = [], []
+        for c, f in (one_way or {}).items():
+            n = np.zeros(3)
+            n[c] = 1.0 if f > 0 else -1.0
+            walls.append(n)
+            floors.append(0.0)
         for c in contacts:
             hand_mover = c.mover.group in _HAND_GROUPS
             if hand_mover == (c.other.group in _HAND_GROUPS):
