@@ -180,7 +180,7 @@ def test_a_with_or_ends_the_motion_once_it_holds_and_moves_no_other_axis(make):
     assert b.position("Z") == tol.near(BLOCK_TOP, tol.contact + tol.compliance * 3.0)
 
 
-@backends(kinematic_fails="the kinematic backend does not comply within a range of forces (MotionCommand.comply_range)")
+@backends()
 def test_a_complying_axis_with_a_force_limit_yields_only_past_it_and_rides_up_the_incline(make):
     # As the behaviour suite's incline, with Z told to stay below 1 N rather
     # than to carry 0: it holds until the ramp presses it with 1 N, then rides
