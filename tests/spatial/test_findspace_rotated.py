@@ -89,6 +89,25 @@ def test_minkowski_sum_is_the_hull_of_every_sum(seed):
         assert np.array_equal(minkowski_sum(a, -b), convex_hull_2d((a[:, None, :] - b[None, :, :]).reshape(-1, 2)))
 
 
+@pytest.mark.parametrize("turn", [0.0, 1e-16, 1e-14, 1e-13, -1e-13, 1e-11, 1e-9])
+def test_minkowski_sum_of_nearly_parallel_polygons_is_the_hull_of_every_sum(turn):
+    """Edges parallel to within rounding: the merge may not trust their angles.
+    Which of two sums a hair's breadth (1e-16 m) off a straight edge is a vertex
+    is rounding's choice, so the two polygons are compared as shapes: each one's
+    vertices lie on the other's boundary within 1e-14 m."""
+    rng = np.random.default_rng(7)
+    for sides in (4, 6, 64, 300):
+        a = convex_hull_2d(_polygon(rng, sides, 0.05, np.zeros(2)))
+        c, s = math.cos(turn), math.sin(turn)
+        b = convex_hull_2d(0.7 * a @ np.array([[c, s], [-s, c]]) + rng.uniform(-1, 1, 2))
+        for x, y in ((a, b), (a, -b), (b, a)):
+            every = convex_hull_2d((x[:, None, :] + y[None, :, :]).reshape(-1, 2))
+            got = minkowski_sum(x, y)
+            assert np.all(np.abs(_depth(every, got)) <= 1e-14)
+            assert np.all(np.abs(_depth(got, every)) <= 1e-14)
+            assert abs(len(got) - len(every)) <= 2
+
+
 def test_minkowski_sum_of_parallel_edged_polygons_keeps_only_corners():
     square = convex_hull_2d(np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float))
     bar = convex_hull_2d(np.array([[0, 0], [3, 0], [3, 0.5], [0, 0.5]], dtype=float))
@@ -173,3 +192,49 @@ def test_a_rod_end_of_many_pieces_is_placed_around_or_refused_at_its_place(tmp_p
     else:
         lo, hi = world.parts["PISTON-PIN"].part.bounds(world.parts["PISTON-PIN"].pose)
         assert np.all(np.abs(lo[:2]) <= 12 * INCH) and np.all(np.abs(hi[:2]) <= 12 * INCH)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_obstacles_inside_others_change_nothing(seed):
+    """Footprints inside another (a convex part's pieces, stacked) are dropped:
+    the same answer as the brute force over all of them, and as without them."""
+    rng = np.random.default_rng(2000 + seed)
+    region = Box((Interval(-0.2, 0.2), Interval(-0.15, 0.15)))
+    target = convex_hull_2d(_polygon(rng, 4, 0.03, np.zeros(2)))
+    outer = [convex_hull_2d(_polygon(rng, rng.choice([None, 6, 40]), rng.uniform(0.03, 0.08), rng.uniform(-0.2, 0.2, 2)))
+             for _ in range(5)]
+    nested = []
+    for o in outer[:3]:
+        c = o.mean(axis=0)
+        nested += [convex_hull_2d(c + f * (o - c)) for f in (0.3, 0.7, 1.0)]  # 1.0: an equal copy
+    p = rng.uniform(-0.2, 0.2, 2)
+    mixed = [nested[0], outer[0], nested[1], outer[1], outer[2], nested[2]] + nested[3:] + outer[3:]
+    fit = nearest_free_point(region, mixed, target, p)
+    alone = nearest_free_point(region, outer, target, p)
+    want = _brute_force(region, mixed, target, p)
+    assert (fit is None) == (want is None) == (alone is None)
+    if want is not None:
+        assert fit.distance == pytest.approx(want, abs=1e-12)
+        assert alone.distance == pytest.approx(want, abs=1e-12)
+
+
+def test_a_wide_piston_is_placed_around_or_refused_at_its_place(tmp_path):
+    """Fuzz input 3789 of seed 3: the piston's body 3.5 in in radius, a 670-gon
+    grown by each obstacle at each of 72 orientations; the search ends, at the
+    PLACE of a part it cannot put down if it refuses."""
+    parts = example_path("piston", "parts.lama").read_text()
+    parts = parts.replace("(RADIUS 0.295) (LENGTH 0.6) (NAME BODY)", "(RADIUS 3.5) (LENGTH 0.6) (NAME BODY)")
+    (tmp_path / "parts.lama").write_text(parts)
+    cell = example_path("piston", "cell.lama").read_text()
+    (tmp_path / "cell.lama").write_text(cell)
+    model = load(tmp_path / "cell.lama")
+    places = {text.split()[1]: n for n, text in enumerate(cell.splitlines(), 1) if text.startswith("(PLACE ")}
+    try:
+        world, _ = build_world(model.cell, dict(model.parts))
+    except LamaUserError as e:
+        assert e.span.file == str(tmp_path / "cell.lama") and e.span.column == 1
+        assert e.span.line in places.values()
+        assert "PISTON" in e.message
+    else:
+        lo, hi = world.parts["PISTON"].part.bounds(world.parts["PISTON"].pose)
+        assert np.all(np.abs(lo[:2]) <= 12 * INCH + CYLINDER_SAGITTA) and np.all(np.abs(hi[:2]) <= 12 * INCH + CYLINDER_SAGITTA)

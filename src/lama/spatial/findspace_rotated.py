@@ -22,17 +22,26 @@ only when it lies inside a grown obstacle by more than that.  Footprints are
 convex: a target or obstacle footprint is the convex hull of the projection of
 its convex pieces, which is exact for upright prisms and conservative otherwise
 (a target's notches and holes are not used to fit around obstacles).
+
+The search is pruned without changing its answer, so that a crowded cell, a
+part of many pieces or a cylinder of hundreds of sides stays quick: Minkowski
+sums by the edge merge (O(n + m)); obstacles inside another, or not reaching
+the region, never grown; candidates checked nearest first, each only against
+the grown obstacles whose bounding boxes hold it; crossings only of edges of
+different polygons with overlapping boxes (a sweep along x).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 
 from lama.spatial.boxes import Box
-from lama.tolerances import DIVISION_FLOOR, OVERLAP_EPS, REGION_EDGE_EPS, ROUNDING_AREA, ROUNDING_LENGTH
+from lama.tolerances import (DIVISION_FLOOR, OVERLAP_EPS, REGION_EDGE_EPS, ROUNDING_ANGLE, ROUNDING_AREA,
+                             ROUNDING_LENGTH)
 
 
 def convex_hull_2d(points: np.ndarray) -> np.ndarray:
@@ -63,12 +72,14 @@ def convex_hull_2d(points: np.ndarray) -> np.ndarray:
 def minkowski_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a (+) b`` of two convex polygons, as a convex polygon.
 
-    The hull of the sums ``a_i + b_j`` whose pairs can be vertices: walking both
-    polygons' edges in the order of their directions (the classic merge) visits
-    every vertex pair of the sum; the pairs next to each visited one are kept
-    as well, so that two nearly parallel edges merged in the wrong order by
-    rounding lose no vertex.  O(n + m) sums instead of n m.  Polygons of fewer
-    than three vertices, or not counter-clockwise, take every sum.
+    The classic merge: walking both polygons' edges in the order of their
+    directions visits the vertices of the sum in order, each a sum
+    ``a_i + b_j``; two edges (one of each) parallel to within
+    :data:`lama.tolerances.ROUNDING_ANGLE` are put in the order their cross
+    product says, not their rounded angles.  The walk is then made what
+    :func:`convex_hull_2d` returns: rounded, its repeated and collinear points
+    dropped, starting at its lowest x (then y).  O(n + m).  Polygons of fewer
+    than three vertices, or not counter-clockwise, take the hull of every sum.
     """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -78,13 +89,44 @@ def minkowski_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     if turn_a is None or turn_b is None:
         return convex_hull_2d((a[:, None, :] + b[None, :, :]).reshape(-1, 2))
     (sa, angle_a), (sb, angle_b) = turn_a, turn_b
-    order = np.argsort(np.concatenate([angle_a, angle_b]), kind="stable")
-    step_a = np.concatenate([[0], np.cumsum(order < n)])
-    step_b = np.concatenate([[0], np.cumsum(order >= n)])
-    ia = np.concatenate([step_a, step_a, step_a, step_a + 1, step_a - 1])
-    jb = np.concatenate([step_b, step_b + 1, step_b - 1, step_b, step_b])
-    pairs = np.unique(((sa + ia) % n) * m + (sb + jb) % m)
-    return convex_hull_2d(a[pairs // m] + b[pairs % m])
+    edges = np.vstack([np.roll(a, -1, axis=0) - a, np.roll(b, -1, axis=0) - b])
+    edges = np.vstack([np.roll(edges[:n], -sa, axis=0), np.roll(edges[n:], -sb, axis=0)])
+    angles = np.concatenate([angle_a, angle_b])
+    order = np.argsort(angles, kind="stable")
+    # Neighbours in the merge, of different polygons, nearly parallel: the
+    # cross product orders them (a left turn from the first to the second).
+    ordered = angles[order]
+    close = np.nonzero((np.diff(ordered) < ROUNDING_ANGLE) & ((order[:-1] < n) != (order[1:] < n)))[0]
+    for t in close:
+        e, f = edges[order[t]], edges[order[t + 1]]
+        if e[0] * f[1] - e[1] * f[0] < 0.0:
+            order[t], order[t + 1] = order[t + 1], order[t]
+    of_a = order < n
+    step_a = np.concatenate([[0], np.cumsum(of_a)])[:-1]
+    step_b = np.concatenate([[0], np.cumsum(~of_a)])[:-1]
+    walk = a[(sa + step_a) % n] + b[(sb + step_b) % m]
+    ring = _convex_ring(walk)
+    return ring if ring is not None else convex_hull_2d(walk)
+
+
+def _convex_ring(ring: np.ndarray) -> np.ndarray | None:
+    """A counter-clockwise ring of points in convex position (up to repeated,
+    collinear and rounding-reflex points) as :func:`convex_hull_2d` gives its
+    hull; None if it is not such a ring."""
+    pts = np.round(ring, 15)
+    while True:
+        if len(pts) < 3:
+            return None
+        o, p = np.roll(pts, 1, axis=0), np.roll(pts, -1, axis=0)
+        turn = (pts[:, 0] - o[:, 0]) * (p[:, 1] - o[:, 1]) - (pts[:, 1] - o[:, 1]) * (p[:, 0] - o[:, 0])
+        drop = turn <= ROUNDING_AREA
+        if not drop.any():
+            break
+        if drop.all():
+            return None
+        pts = pts[~(drop & ~np.roll(drop, 1))]  # the first of each run, then look again
+    start = int(np.lexsort((pts[:, 1], pts[:, 0]))[0])
+    return np.roll(pts, -start, axis=0)
 
 
 def _turning(poly: np.ndarray) -> tuple[int, np.ndarray] | None:
@@ -102,11 +144,21 @@ def _turning(poly: np.ndarray) -> tuple[int, np.ndarray] | None:
 
 def _inside_depth(poly: np.ndarray, points: np.ndarray) -> np.ndarray:
     """For each point, how far inside the convex CCW polygon it is (< 0 outside)."""
+    return _depth(*_edge_lines(poly), points)
+
+
+def _edge_lines(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A convex CCW polygon's edges as lines: a point of each and its outward unit normal."""
     a = poly
     b = np.roll(poly, -1, axis=0)
     edge = b - a
     normal = np.column_stack([edge[:, 1], -edge[:, 0]])  # outward for CCW
     normal /= np.linalg.norm(normal, axis=1)[:, None]
+    return a, normal
+
+
+def _depth(a: np.ndarray, normal: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """How far inside the polygon of edge lines ``a``, ``normal`` each point is."""
     # Signed distance to each edge's line, positive outside; depth = -(the largest).
     dist = np.einsum("pkj,kj->pk", points[:, None, :] - a[None, :, :], normal)
     return -dist.max(axis=1)
@@ -157,6 +209,8 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
     # shapes a legal point (its edges lie outside): it is never grown.
     apart = np.any((highs < rlo - ROUNDING_LENGTH) | (lows > rhi + ROUNDING_LENGTH), axis=1)
     gaps[apart] = np.inf
+    # An obstacle inside another changes no point's legality: never grown.
+    gaps[_covered(obstacles)] = np.inf
     reach = float(np.linalg.norm(thi - tlo))
     radius = min(limit, 2.0 * reach)
     # Once the radius takes in the whole rectangle, every obstacle that can
@@ -172,13 +226,71 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
             # No legal point lies within this radius: widen it at once.
             radius = min(limit, 2.0 * radius)
             continue
+        wider = min(limit, 2.0 * radius)
+        if not last and not np.any((gaps > radius) & (gaps <= wider)):
+            # The wider radius grows no other obstacle: its search finds what
+            # this one would, and more.
+            radius = wider
+            continue
         fit = _nearest(p, rlo, rhi, [g for g in grown.values() if len(g) >= 3], radius)
         if fit is not None and fit.distance <= radius:
             return fit
         if last:
             return fit if (fit is not None and fit.distance <= limit) else None
-        radius = min(limit, 2.0 * radius)
+        radius = wider
 
+
+#: The last few obstacle lists :func:`_covered` was asked about (FINDSPACE asks
+#: about the same list at every orientation), with the answer: the lists are
+#: kept, so their arrays' ids name them while they are here.
+_COVERED_CACHE: list[tuple[tuple[int, ...], list[np.ndarray], np.ndarray]] = []
+_COVERED_CACHE_SIZE = 4
+
+
+def _covered(obstacles: Sequence[np.ndarray]) -> np.ndarray:
+    """Which obstacle footprints lie inside another (within ROUNDING_LENGTH);
+    of two equal ones, the later.
+
+    A point inside a convex polygon A inside B is at least as deep in B, so
+    with A dropped every point keeps its legality: A only adds candidates,
+    none legal unless B's own are there too.
+    """
+    key = tuple(map(id, obstacles))
+    for k, _, answer in _COVERED_CACHE:
+        if k == key:
+            return answer
+    polys = [np.asarray(o, dtype=float) for o in obstacles]
+    n = len(polys)
+    covered = np.zeros(n, dtype=bool)
+    real = np.array([len(q) >= 3 for q in polys])
+    if real.sum() > 1:
+        lo = np.array([q.min(axis=0) if len(q) else np.full(2, np.inf) for q in polys])
+        hi = np.array([q.max(axis=0) if len(q) else np.full(2, -np.inf) for q in polys])
+        # boxed[i, j]: i's box lies in j's.
+        boxed = np.all((lo[:, None, :] >= lo[None, :, :] - ROUNDING_LENGTH)
+                       & (hi[:, None, :] <= hi[None, :, :] + ROUNDING_LENGTH), axis=2)
+        boxed &= real[:, None] & real[None, :]
+        np.fill_diagonal(boxed, False)
+        inside = np.zeros_like(boxed)
+        for j in np.nonzero(boxed.any(axis=0))[0]:
+            a, normal = _edge_lines(polys[j])
+            c = np.einsum("kj,kj->k", a, normal)
+            cands = np.nonzero(boxed[:, j])[0]
+            verts = np.vstack([polys[i] for i in cands])
+            out = (verts @ normal.T - c).max(axis=1)  # each vertex's largest distance outside j
+            starts = np.concatenate([[0], np.cumsum([len(polys[i]) for i in cands])[:-1]])
+            inside[cands, j] = np.maximum.reduceat(out, starts) <= ROUNDING_LENGTH
+        # Covered: inside another that is not inside it, or inside an equal earlier one.
+        order = np.arange(n)
+        covered = np.any(inside & (~inside.T | (order[None, :] < order[:, None])), axis=1)
+    _COVERED_CACHE.insert(0, (key, list(obstacles), covered))
+    del _COVERED_CACHE[_COVERED_CACHE_SIZE:]
+    return covered
+
+
+#: Grown obstacles of at least this many edges are tested coarsely first (see
+#: ``deep_enough`` in :func:`_nearest`).
+_COARSE_EDGES = 48
 
 #: Candidates checked for legality at a time, nearest first (the batch doubles
 #: each time none of a batch is legal): most searches end in the first batch.
@@ -200,14 +312,52 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
     """
     glo = np.array([g.min(axis=0) for g in grown]).reshape(-1, 2)
     ghi = np.array([g.max(axis=0) for g in grown]).reshape(-1, 2)
+    # Each grown obstacle's disks about its vertices' mean: a point nearer the
+    # centre than the inner radius (less OVERLAP_EPS and rounding) is inside it
+    # by more than OVERLAP_EPS; one beyond the outer radius is outside it.
+    lines = [_edge_lines(g) for g in grown]
+    centre = np.array([g.mean(axis=0) for g in grown]).reshape(-1, 2)
+    inner = np.array([_depth(*ln, c[None, :])[0] for ln, c in zip(lines, centre)]) - OVERLAP_EPS - ROUNDING_LENGTH
+    outer = np.array([np.linalg.norm(g - c, axis=1).max() for g, c in zip(grown, centre)]) + ROUNDING_LENGTH
 
     def legal(pts: np.ndarray) -> np.ndarray:
         ok = np.all((pts >= rlo - REGION_EDGE_EPS) & (pts <= rhi + REGION_EDGE_EPS), axis=1)
         inside = np.all((pts[:, None, :] >= glo[None, :, :]) & (pts[:, None, :] <= ghi[None, :, :]), axis=2)
         for k in np.nonzero((inside & ok[:, None]).any(axis=0))[0]:
-            near = ok & inside[:, k]
-            if near.any():
-                ok[near] = _inside_depth(grown[k], pts[near]) <= OVERLAP_EPS
+            near = np.nonzero(ok & inside[:, k])[0]
+            if not len(near):
+                continue
+            r = np.linalg.norm(pts[near] - centre[k], axis=1)
+            ok[near[r < inner[k]]] = False
+            test = near[(r >= inner[k]) & (r <= outer[k])]
+            if len(test):
+                ok[test] = deep_enough(k, pts[test])
+        return ok
+
+    coarse: dict[int, tuple] = {}
+
+    def deep_enough(k: int, pts: np.ndarray) -> np.ndarray:
+        """Whether each point is legal for grown obstacle k (depth <= OVERLAP_EPS).
+
+        A polygon of many edges is first tested against every s-th of its
+        edges' lines (a point outside one of them by more than -OVERLAP_EPS
+        is outside all by as much: legal) and against the polygon of every
+        s-th vertex, inscribed in it (a point deeper in that is deeper in
+        the polygon: blocked); only the points between take every edge.
+        """
+        a, normal = lines[k]
+        if len(a) < _COARSE_EDGES:
+            return _depth(a, normal, pts) <= OVERLAP_EPS
+        if k not in coarse:
+            step = int(math.isqrt(len(a)))
+            coarse[k] = ((a[::step], normal[::step]), _edge_lines(grown[k][::step]))
+        some, inscribed = coarse[k]
+        ok = _depth(*some, pts) <= OVERLAP_EPS
+        rest = np.nonzero(~ok)[0]
+        if len(rest):
+            blocked = _depth(*inscribed, pts[rest]) > OVERLAP_EPS + ROUNDING_LENGTH
+            rest = rest[~blocked]
+            ok[rest] = _depth(a, normal, pts[rest]) <= OVERLAP_EPS
         return ok
 
     def first_legal(pts: np.ndarray, dist: np.ndarray, order: np.ndarray) -> tuple[float, np.ndarray | None]:
