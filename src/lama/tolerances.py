@@ -131,9 +131,12 @@ FORCE_EQ_TOL = 0.01
 REFF_AXIS_EPS = 1e-6
 
 #: Kinematic backend: a touching pair whose distance changes slower than this
-#: fraction of the relative speed is sliding, not approaching (coal's normals at
-#: touching contacts are good to about 1e-6).
-SLOPE_EPS = 1e-5
+#: fraction of the relative speed is sliding, not approaching.  Coal's normals
+#: at touching contacts stray by up to a few 1e-5 (a block resting on the table,
+#: pushed along it by a finger: 2.1e-5 along x), so a slide along a face must
+#: not count as closing on it; a face inclined by 1e-4 rad (0.006 degree) to
+#: the motion is taken as parallel.
+SLOPE_EPS = 1e-4
 
 #: Kinematic backend: the size of a motion (metres: its travel, its change of
 #: opening, its turn times the turning pieces' reach) of which SLOPE_EPS is a

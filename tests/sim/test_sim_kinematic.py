@@ -35,7 +35,7 @@ from lama.sim.protocol import (
     Termination,
 )
 
-from .cell import INCH, inches, world
+from .cell import IN_VISE_CELL, INCH, inches, world, world_of
 
 RES = 0.001 * INCH
 PREAMBLE = "(SETQ DETECT-CONTACT (OUNCE 4))\n(SETQ GRIP-FORCE (NEWTON 5))\n"
@@ -248,3 +248,16 @@ def test_inoues_program_assembles_on_the_kinematic_backend_at_the_nominal_pose_a
         outcomes.append((trial.seed, result.outcome, result.message))
         assert result.penetration.deepest <= OVERLAP_EPS  # rigid stops: nothing sinks into anything
     assert all(o is Outcome.ASSEMBLED for _s, o, _m in outcomes), outcomes
+
+
+def test_the_jaws_slide_a_held_part_off_the_vises_centre_along_the_pads_to_it():
+    # The hand holds JAWED 0.003 in off the vise's centre along y (the jaws'
+    # axis): the nearer jaw meets it first and slides it along the fingers' pads
+    # (the grip squeezes along x) until both jaws clamp it at its width, centred.
+    cell = world_of(IN_VISE_CELL.replace("(PLACE JAWED (AT 0 -6 1.52)", "(PLACE JAWED (AT 0 -6.003 1.52)"))
+    b = build_backend("kinematic", nominal_start(cell))
+    r = run_program(read_program("(MOVE VG TO 0 WHILE (VGFORCE < (NEWTON 10)))\n(CHANGE G BY 0.2)", "k.llama"), b)
+    clamp, _release = r.trace
+    assert clamp.result.termination is Termination.FORCE and b.position("VG") == pytest.approx(0.75 * INCH, abs=RES)
+    assert b.world.parts["JAWED"].pose.translation[1] == pytest.approx(-6.0 * INCH, abs=RES)
+    assert b.world.parts["JAWED"].holder == "VISE" and b.position("Y") == pytest.approx(-6.0 * INCH)

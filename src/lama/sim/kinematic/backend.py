@@ -534,6 +534,10 @@ class KinematicBackend(ManipulatorViews):
                 pressing[c] = press_axes[c]
         yielded: dict[int, float] = {}
         pushers = ((F1, F2) if gripping and rem["G"] < 0 else ()) + ((J1, J2) if jawing and rem["VG"] < 0 else ())
+        # The jaws closing on a part the hand holds, the hand standing still, slide
+        # it along the fingers' pads to the vise's centre (the grip's friction
+        # yields to the vise, as on the physical backend).
+        slips = jawing and not any(a in rem for a in _HAND_AXES)
         moved = np.zeros(3)  # the hand origin's displacement so far
         turned = dict.fromkeys(("R", "G", "VRY", "VG"), 0.0)
         st = {"a": np.zeros(3), "vel": {}}
@@ -618,7 +622,7 @@ class KinematicBackend(ManipulatorViews):
                     break
                 if not closing and not limited:
                     continue
-                if closing and pushers and self._push(scene, closing, pushed, groups, pushers):
+                if closing and pushers and self._push(scene, closing, pushed, groups, pushers, slips):
                     continue
                 if compliant and not vel.get("R"):
                     new = self._comply(scene, contacts, u, compliant, q0, moved, press_axes)
@@ -860,21 +864,29 @@ class KinematicBackend(ManipulatorViews):
             out[name] = Frame(Rd, now.t - Rd @ t0, check=False) @ placed.pose
         return out
 
-    def _push(self, scene: Scene, closing: list[Contact], pushed: dict, groups: dict, pushers: tuple[int, ...]) -> bool:
+    def _push(self, scene: Scene, closing: list[Contact], pushed: dict, groups: dict, pushers: tuple[int, ...],
+              slips: bool = False) -> bool:
         """A finger (or jaw) closing on a free part pushes it: the part (and what it
-        carries) joins the pusher's group.  False when any closing contact blocks
-        instead: a fixture, a held part, or a part already pushed by the other side."""
+        carries) joins the pusher's group.  With ``slips`` (the hand standing still
+        while the jaws close), a jaw pushes a part the hand holds too, which slips
+        along the fingers' pads.  False when any closing contact blocks instead: a
+        fixture, a held part, or a part already pushed by the other side."""
         joins: dict[str, int] = {}
         for c in closing:
             pairs = ((c.mover, c.other), (c.other, c.mover))
             found = None
             for pusher, part in pairs:
-                if pusher.group in pushers and part.owner in self._world.parts and part.group == FIXED:
+                if pusher.group not in pushers or part.owner not in self._world.parts:
+                    continue
+                holder = self._world.parts[part.owner].holder
+                if part.group == FIXED and holder is None:
+                    found = (pusher.group, part.owner)
+                elif slips and pusher.group in (J1, J2) and part.group == H and holder == "HAND":
                     found = (pusher.group, part.owner)
             if found is None:
                 return False
             group, name = found
-            if self._world.parts[name].holder is not None or name in pushed or joins.get(name, group) != group:
+            if name in pushed or joins.get(name, group) != group:
                 return False
             joins[name] = group
         for name, group in joins.items():
