@@ -167,7 +167,7 @@ class _TraceWriter:
     """The run's trace as JSON lines, written while the run goes (an interrupted run
     keeps what it did).  The first line says the units and frames of the rest:
     lengths in the program's unit, angles in radians, forces in newtons and
-    torques in newton-(the program's unit), displacements along the axes each
+    torques in newton-metres (as LLAMA's torque thresholds and GETHF, docs/semantics.md), displacements along the axes each
     statement was written in (its LOCAL-REFF), forces along the table's axes and
     about the hand's origin between the fingertips."""
 
@@ -191,7 +191,7 @@ class _TraceWriter:
         self._unit = unit
         u = UNIT_ABBREVIATION[unit]
         self._write({"lama_trace": 1, "program": program, "cell": cell, "backend": backend, "seed": seed,
-                     "units": {"length": u, "angle": "rad", "force": "N", "torque": f"N*{u}", "time": "s"},
+                     "units": {"length": u, "angle": "rad", "force": "N", "torque": "N*m", "time": "s"},
                      "frames": {"displacements": "the statement's own axes (its LOCAL-REFF)",
                                 "forces": "the table's axes; torques about the hand's origin between the fingertips"}})
 
@@ -205,8 +205,7 @@ class _TraceWriter:
             "statement": rec.text, "at": str(rec.span) if rec.span else None,
             "termination": rec.result.termination.value,
             "displacements": {a: (v if a in ROTATIONS + VISE_ROTATIONS else length_from_si(v, unit)) for a, v in rec.displacements.items()},
-            "forces": {"x": f.x, "y": f.y, "z": f.z, "rx": length_from_si(f.rx, unit), "ry": length_from_si(f.ry, unit),
-                       "rz": length_from_si(f.rz, unit), "g": f.g, "vg": f.vg},
+            "forces": {"x": f.x, "y": f.y, "z": f.z, "rx": f.rx, "ry": f.ry, "rz": f.rz, "g": f.g, "vg": f.vg},
             "duration_s": rec.result.duration,
         })
 

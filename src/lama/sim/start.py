@@ -128,8 +128,8 @@ class StartState:
 
     def to_dict(self, unit: str = "M") -> dict:
         """The draws as plain numbers for reports: lengths in ``unit`` (a file
-        unit, :data:`lama.units.FILE_UNITS`), forces in N, torques in N times
-        ``unit``; a part's rotation error as a matrix."""
+        unit, :data:`lama.units.FILE_UNITS`), forces in N, torques in N m
+        (under every unit, as LLAMA's); a part's rotation error as a matrix."""
         k = length_from_si(1.0, unit)
 
         def lengths(v) -> list[float]:
@@ -140,7 +140,7 @@ class StartState:
             "seed": self.seed,
             "unit": UNIT_ABBREVIATION[unit],
             "hand_error": lengths(self.hand_error),
-            "sensor_bias": {"force": bias[:3], "torque": [t * k for t in bias[3:]]},
+            "sensor_bias": {"force": bias[:3], "torque": bias[3:]},
             "parts": {n: {"displacement": lengths(self.world.parts[n].pose.translation
                                                   - self.nominal.parts[n].pose.translation),
                           "rotation": [[float(v) for v in row] for row in e.rotation]}

@@ -146,11 +146,11 @@ class TrialResult:
 
     def to_dict(self, unit: str = "M") -> dict:
         """JSON-ready, lengths in ``unit`` (its name under ``unit``), forces in
-        newtons, torques in newtons times ``unit``."""
+        newtons, torques in newton-metres under every unit (as LLAMA's torque
+        thresholds and GETHF, docs/semantics.md)."""
         def length(v: float) -> float:
             return length_from_si(v, unit)
 
-        torque = length_from_si(1.0, unit)
 
         pair = self.penetration.deepest_pair
         return {
@@ -163,9 +163,8 @@ class TrialResult:
                 "deepest": length(self.penetration.deepest), "deepest_pair": list(pair or ()),
                 "pairs": {f"{a} {b}": length(v) for (a, b), v in sorted(self.penetration.pairs.items())},
             },
-            "peak_forces": {"unit": f"N, N*{UNIT_ABBREVIATION[unit]} (table axes, torques about the hand's origin)",
-                            **{k: getattr(self.peak_forces, k) * (torque if k in _TORQUES else 1.0)
-                               for k in Forces.__slots__}},
+            "peak_forces": {"unit": "N, N*m (table axes, torques about the hand's origin)",
+                            **{k: getattr(self.peak_forces, k) for k in Forces.__slots__}},
             "motions": len(self.trace), "simulated_s": self.simulated_s, "wall_s": self.wall_s,
             "start": self.start.to_dict(unit),
         }
@@ -193,10 +192,6 @@ class TrialResult:
             lines.append(f"  deepest penetration of all: {length_from_si(self.penetration.deepest, unit):.3g} {u} "
                          f"({a} and {b})")
         return "\n".join(lines)
-
-
-#: The readings that are torques (N*m in SI).
-_TORQUES = frozenset(("rx", "ry", "rz", "vrx", "vry", "vrz"))
 
 
 def run_trial(trial: Trial, on_motion: Callable[[MotionRecord], None] | None = None) -> TrialResult:
