@@ -59,9 +59,10 @@ def test_polyhedron_manifold():
 
 
 def test_part_without_positives_has_no_solid():
-    m = loads("(OBJECT (TYPE CYL-HOLE) (RADIUS 1) (LENGTH 1) (NAME H)) (PART P H)")
-    with pytest.raises(LamaUserError):
-        part_mesh(m.part("P"))
+    # A part of holes alone has no material: refused where it is defined, at the PART.
+    with pytest.raises(LamaUserError) as e:
+        part_mesh(loads("(OBJECT (TYPE CYL-HOLE) (RADIUS 1) (LENGTH 1) (NAME H))\n(PART P H)", "p.lama").part("P"))
+    assert e.value.span is not None and (e.value.span.file, e.value.span.line) == ("p.lama", 2)
 
 
 # --- export -----------------------------------------------------------------------------
