@@ -82,7 +82,6 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-import lama.verify.trial as trial_module
 from lama.constraints.placement import build_world
 from lama.constraints.relations import Ref, Relation
 from lama.llama import read_program
@@ -225,28 +224,11 @@ def run_one(trial: Trial, text: str = "") -> dict:
     statement (``text``: the program's source), that statement last, marked
     ``stop``.
 
-    The positions are read from the backend the trial built, once each motion
-    has ended (``MotionResult`` carries none): :func:`run_trial` is given an
-    ``on_motion`` that reads them, and the backend is caught as the trial
-    builds it (``lama.verify.trial.build_backend``, wrapped for this call only).
+    The positions are the trace's own (``MotionRecord.positions``: the
+    backend's encoders once each motion has ended).
     """
-    built, positions = [], []
-    original = trial_module.build_backend
-
-    def build(name, start, options=None):
-        backend = original(name, start, options)
-        built.append(backend)
-        return backend
-
-    def on_motion(record):
-        own = getattr(record.result, "positions", None)  # when a MotionResult comes to carry them
-        positions.append(dict(own) if own is not None else dict(built[-1].positions()))
-
-    trial_module.build_backend = build
-    try:
-        result = run_trial(trial, on_motion)
-    finally:
-        trial_module.build_backend = original
+    result = run_trial(trial)
+    positions = [rec.positions for rec in result.trace]
     motions = []
     for k, rec in enumerate(result.trace):
         span = rec.span

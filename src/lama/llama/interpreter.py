@@ -133,7 +133,9 @@ class RunOptions:
 class MotionRecord:
     """One motion statement as run: where it is, what was asked, how it ended.
 
-    ``displacements`` are in the axes the statement was written in (LOCAL-REFF).
+    ``displacements`` are in the axes the statement was written in (LOCAL-REFF);
+    ``positions`` every axis's position (the backend's encoders, SI) once the
+    motion has ended.
     """
 
     span: SourceSpan | None
@@ -141,9 +143,11 @@ class MotionRecord:
     command: MotionCommand
     result: MotionResult
     displacements: Mapping[str, float] = field(default_factory=dict)
+    positions: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self):
         object.__setattr__(self, "displacements", MappingProxyType(dict(self.displacements)))
+        object.__setattr__(self, "positions", MappingProxyType(dict(self.positions)))
 
 
 @dataclass(frozen=True)
@@ -755,7 +759,8 @@ class Interpreter:
             d = result.displacement(world)
             if d:
                 displacements[local_axis] = sign * d
-        record = MotionRecord(node.span, expression_text(node), command, result, displacements)
+        record = MotionRecord(node.span, expression_text(node), command, result, displacements,
+                              self.backend.positions())
         self.trace.append(record)
         if self._on_motion is not None:
             self._on_motion(record)
