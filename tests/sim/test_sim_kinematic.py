@@ -93,10 +93,11 @@ def test_compliance_does_not_pass_a_face_square_to_the_motion():
 
 def test_a_pressing_axis_with_nothing_to_press_seeks_at_its_admittance_and_reads_zero():
     # X's 0.5 in at the guarded speed take 6.35 s; Z, pressing 2 N upward, seeks
-    # at the physical backend's admittance (2e-3 (m/s)/N: 4 mm/s) all that time.
+    # at the physical backend's admittance (2e-3 (m/s)/N times 2 N less its 0.1 N
+    # deadband: 3.8 mm/s) all that time.
     b, r = run("(CHANGE X BY 0.5 WITH (ZFORCE = 2))", X=2, Z=1, G=0)
     seconds = 0.5 * INCH / K.SPEED_GUARDED
-    assert b.position("Z") == pytest.approx(1 * INCH + 4e-3 * seconds)
+    assert b.position("Z") == pytest.approx(1 * INCH + 3.8e-3 * seconds)
     assert r.trace[0].result.forces.z == 0.0
     # A longer press goes at most to the limit.
     b, r = run("(CHANGE X BY 6 WITH (ZFORCE = 2))", X=2, Z=1, G=0)

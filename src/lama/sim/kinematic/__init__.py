@@ -64,7 +64,8 @@ The model (deterministic; every constant is documented where it is defined, in
   presses: before the motion and every :data:`PRESS_SEGMENT_RESOLUTIONS`
   resolutions of travel it moves in the direction of f's sign until it touches
   (at most to its limit), at the physical backend's admittance speed
-  (ADMITTANCE_TRANSLATION times ``|f|``, at most COMPLY_MAX_SPEED), then
+  (ADMITTANCE_TRANSLATION times ``|f|`` less COMPLY_DEADBAND, at most
+  COMPLY_MAX_SPEED), then
   complies as a free axis; it reads f while it touches and 0 when there is
   nothing to press on.  A complying axis stops at its limit as at a wall.
 - *Compliance in rotation* (thesis V.1.1, fig. 5.2: MATE's ``(CHANGE R BY
@@ -78,7 +79,9 @@ The model (deterministic; every constant is documented where it is defined, in
   from closing (least-distance programming,
   :func:`~lama.sim.kinematic.compliance.least_correction`); the state reached
   is checked on the true distances and corrected again, the step halved where
-  that fails.  Pressing axes seek before every step as above.  Where no
+  that fails.  A pressing axis's correction is the nearest to its press at its
+  admittance speed over the step (so it advances as far as the contacts let
+  it), and it reads f while a touching contact resists it.  Where no
   correction lets the driven step through the motion is blocked and the force
   rises as at any jam (R's torque held at 0 when R complies).  Compliance is
   instantaneous here: a complying axis follows whatever the geometry asks,

@@ -31,6 +31,7 @@ from lama.sim.physics.constants import (
     ADMITTANCE_ROTATION,
     ADMITTANCE_TRANSLATION,
     CLAMP_FORCE,
+    COMPLY_DEADBAND,
     COMPLY_MAX_SPEED,
     GRIP_FORCE,
     GRIP_SPEED_FREE,
@@ -901,9 +902,10 @@ class KinematicBackend(ManipulatorViews):
     @staticmethod
     def _press_speed(f: float) -> float:
         """How fast an axis pressing with ``f`` newtons seeks what it presses on: the
-        physical backend's admittance, ADMITTANCE_TRANSLATION times ``|f|``, at most
-        COMPLY_MAX_SPEED (metres a second)."""
-        return min(COMPLY_MAX_SPEED, ADMITTANCE_TRANSLATION * abs(f))
+        physical backend's admittance on nothing to press, ADMITTANCE_TRANSLATION
+        times ``|f|`` less its COMPLY_DEADBAND, at most COMPLY_MAX_SPEED (metres a
+        second)."""
+        return min(COMPLY_MAX_SPEED, ADMITTANCE_TRANSLATION * max(abs(f) - COMPLY_DEADBAND, 0.0))
 
     def _seek(self, scene: Scene, origin: np.ndarray, c: int, f: float, most: float = math.inf) -> tuple[float, bool]:
         """Move the hand along axis ``c`` in the direction of ``f`` until it touches,
@@ -1032,13 +1034,15 @@ class KinematicBackend(ManipulatorViews):
             scene.motions.clear()
             return out
 
-        def correction(lin, step: np.ndarray, trust: float) -> np.ndarray | None:
-            """The least complying correction with every contact open after ``step``."""
+        def correction(lin, step: np.ndarray, trust: float, target: np.ndarray | None = None) -> np.ndarray | None:
+            """The complying correction nearest ``target`` (the pressing axes' press,
+            default none) with every contact open after ``step``."""
             n = len(free)
+            t = np.zeros(4) if target is None else target
             rows, rhs = [], []
-            for d, J, _n, _p in lin:
+            for d, J, _n, _p in lin:  # the correction is t + y: the least y
                 rows.append(J[free])
-                rhs.append(-d - float(J @ step))
+                rhs.append(-d - float(J @ (step + t)))
             for k, c in enumerate(free):  # the trust region, and the complying axes' limits
                 unit = np.zeros(n)
                 unit[k] = 1.0
@@ -1049,12 +1053,12 @@ class KinematicBackend(ManipulatorViews):
                     pos = q0[axes[c]] + moved[c] + step[c]
                     lo, hi = max(lo, tlo - pos), min(hi, thi - pos)
                 rows += [unit, -unit]
-                rhs += [lo, -hi]
-            x = least_correction(np.array(rows).reshape(len(rows), n), np.array(rhs), weights[free])
-            if x is None:
+                rhs += [lo - t[c], t[c] - hi]
+            y = least_correction(np.array(rows).reshape(len(rows), n), np.array(rhs), weights[free])
+            if y is None:
                 return None
-            out = np.zeros(4)
-            out[free] = x
+            out = t.copy()
+            out[free] += y
             return out
 
         def settle(near_pairs, delta: np.ndarray) -> np.ndarray | None:
@@ -1083,23 +1087,23 @@ class KinematicBackend(ManipulatorViews):
             T = min(abs(rem[a]) / speed[a] for a in moving)
             vel = np.array([math.copysign(speed[a] * T, rem[a]) if a in moving else 0.0 for a in axes])
             arriving = [a for a in moving if abs(rem[a]) / speed[a] <= T * (1.0 + ROUNDING_FRACTION)]
+            # Each pressing axis moves toward what it presses at its admittance speed,
+            # as far as the contacts let it (the target of the correction).
+            press = np.zeros(4)
+            for c, f in pressing.items():
+                press[c] = math.copysign(self._press_speed(f) * T, f)
+            press_size = float(np.max(np.abs(press[:3]))) if pressing else 0.0
             s = 0.0
             blocked = False
             h = 1.0
             while s < 1.0 - ROUNDING_FRACTION:
-                size = max(float(np.linalg.norm(vel[:3])), abs(vel[3]) * reach(), MOTION_SCALE_FLOOR)
+                size = max(float(np.linalg.norm(vel[:3])), abs(vel[3]) * reach(), press_size, MOTION_SCALE_FLOOR)
                 h = min(h * 2.0, ell / size, 1.0 - s)
-                for c, f in pressing.items():  # press: seek contact along the axis, at its speed
-                    scene.motions[H] = motion(np.zeros(4))
-                    step, touching = self._seek(scene, origin + moved[:3], c, f, self._press_speed(f) * h * T)
-                    scene.motions.clear()
-                    moved[c] += step
-                    engaged[c] = touching
                 near_pairs = pairs(3.0 * ell + CONTACT_GAP)
                 lin0 = linear(near_pairs, np.zeros(4))
                 while True:
                     step = vel * h
-                    fix = correction(lin0, step, 2.0 * ell)
+                    fix = correction(lin0, step, 2.0 * ell, press * h)
                     delta = None if fix is None else settle(near_pairs, step + fix)
                     if delta is not None:
                         break
@@ -1111,6 +1115,11 @@ class KinematicBackend(ManipulatorViews):
                     break
                 apply(delta)
                 s += h
+                if pressing:  # a pressing axis presses while a contact resists its press
+                    after = linear(pairs(10.0 * CONTACT_GAP), np.zeros(4))
+                    for c, f in pressing.items():
+                        engaged[c] = any(d <= 10.0 * CONTACT_GAP and J[c] * math.copysign(1.0, f) < -NORMAL_SNAP
+                                         for d, J, _n, _p in after)
             elapsed += s * T
             for k, a in enumerate(axes):
                 if a in moving:
