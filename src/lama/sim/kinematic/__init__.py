@@ -98,7 +98,8 @@ The model (deterministic; every constant is documented where it is defined, in
   vise's grip frame, each by half the change of opening (the world's
   :class:`lama.spatial.world.Vise`): a part between them is pushed to the
   centre and clamped (held by the VISE) when both squeeze it, whether the hand
-  holds it or not; one the hand still holds stays HELD-BY the HAND, fixed to
+  holds it or not (a part the hand holds, the hand standing still, slips along
+  the fingers' pads to the centre); one the hand still holds stays HELD-BY the HAND, fixed to
   the vise as well (a hand motion is then a rigid stop), and is clamped when
   the hand opens (opening the vise leaves it in the hand).  Parts that start
   HELD-BY HAND or CLAMPED-BY VISE are squeezed from the start with the
@@ -147,10 +148,6 @@ The model (deterministic; every constant is documented where it is defined, in
 """
 
 from lama.sim.kinematic.backend import (
-    TURN_CORRECTIONS,
-    TURN_MIN_STEP,
-    TURN_ROTATION_RADIUS,
-    TURN_STEP_RESOLUTIONS,
     GRIP_SPEED_FREE,
     GRIP_SPEED_GUARDED,
     MAX_EVENTS,
@@ -160,6 +157,10 @@ from lama.sim.kinematic.backend import (
     SPEED_FREE,
     SPEED_GUARDED,
     STALL_TIME,
+    TURN_CORRECTIONS,
+    TURN_MIN_STEP,
+    TURN_ROTATION_RADIUS,
+    TURN_STEP_RESOLUTIONS,
     KinematicBackend,
     KinematicOptions,
 )
