@@ -35,7 +35,7 @@ from lama.sim.protocol import (
     Termination,
 )
 
-from .cell import IN_VISE_CELL, INCH, inches, world, world_of
+from .cell import HOLD_CELL, IN_VISE_CELL, INCH, inches, world, world_of
 
 RES = 0.001 * INCH
 PREAMBLE = "(SETQ DETECT-CONTACT (OUNCE 4))\n(SETQ GRIP-FORCE (NEWTON 5))\n"
@@ -262,3 +262,19 @@ def test_the_jaws_slide_a_held_part_off_the_vises_centre_along_the_pads_to_it():
     assert clamp.result.termination is Termination.FORCE and b.position("VG") == pytest.approx(0.75 * INCH, abs=RES)
     assert b.world.parts["JAWED"].pose.translation[1] == pytest.approx(-6.0 * INCH, abs=RES)
     assert b.world.parts["JAWED"].holder == "VISE" and b.position("Y") == pytest.approx(-6.0 * INCH)
+
+
+def test_a_held_part_turns_with_the_hand_and_is_stopped_by_what_it_meets():
+    # HELD (1.0 x 0.5 in, in the hand) turns about the hand's axis; its corner
+    # (0.5, 0.25) in, 0.559 in out, meets the POST's face y = 0.45 in at
+    # asin(0.45 / 0.559) - atan2(0.25, 0.5) = 27.0 degrees, before the fingers do.
+    text = HOLD_CELL + "(OBSTACLE POST (TYPE RECT) (X 0.2) (Y 0.2) (Z 0.5) (AT 0.4 0.55 3.0))\n"
+    b = build_backend("kinematic", nominal_start(world_of(text)))
+    r = run_program(read_program("(CHANGE R BY (DEGREE 45) WHILE (RFORCE < 0.01))", "k.llama"), b)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE and "POST" in rec.result.contacts
+    expected = math.asin(0.45 / math.hypot(0.5, 0.25)) - math.atan2(0.25, 0.5)
+    assert b.position("R") == pytest.approx(expected, abs=RES / (0.559 * INCH))
+    assert abs(rec.result.forces.rz) == pytest.approx(0.01)
+    held = b.world.parts["HELD"].pose
+    assert held.rotation[:, 0] == pytest.approx([math.cos(b.position("R")), math.sin(b.position("R")), 0.0], abs=1e-9)
