@@ -66,7 +66,7 @@ names = st.from_regex(re.compile(r"[A-Z][A-Z0-9\-]{0,5}\?{0,1}", re.ASCII), full
 )
 numbers = st.one_of(
     st.integers(-10**6, 10**6).map(T.Num),
-    st.floats(allow_nan=False, allow_infinity=False, width=64).map(T.Num),
+    st.floats(allow_nan=False, allow_infinity=False, allow_subnormal=False, width=64).map(T.Num),
 )
 atoms = st.one_of(numbers, st.text(max_size=8).map(T.Str), st.booleans().map(T.Bool), names.map(T.Var))
 units = st.sampled_from(sorted(N.UNIT_WRAPPERS))

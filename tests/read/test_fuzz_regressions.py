@@ -10,7 +10,7 @@ from __future__ import annotations
 import pytest
 
 from lama.constraints.placement import build_world
-from lama.errors import LamaModelError
+from lama.errors import LamaModelError, LamaSyntaxError
 from lama.read.model import load, loads
 
 
@@ -58,3 +58,27 @@ def test_a_nested_part_of_holes_alone_is_a_member_not_an_error():
 """
     model = loads(text, "nested.lama")
     assert model.top_parts == ("HOLDER",)
+
+
+# --- seed 4, inputs 10088, 16511, 19149: a subnormal emergency stop -------------
+def test_a_subnormal_number_is_refused_where_it_is_written(tmp_path):
+    """(NEWTON 5e-324) was read, passed the interpreter's "positive" check and
+    became a torque bound of 0 N m at its first motion (a ValueError).  A
+    number below a double's smallest normal is refused at the number."""
+    from lama.llama import read_file
+    from lama.llama.errors import LlamaSyntaxError
+    from lama.read.limits import MIN_MAGNITUDE
+
+    p = tmp_path / "tiny.llama"
+    p.write_text("(UNITS INCH)\n(SETQ EMERGENCY-STOP (NEWTON 5e-324))\n(MOVE X TO 1)\n")
+    with pytest.raises(LlamaSyntaxError) as info:
+        read_file(p)
+    _at(info.value, str(p), 2, 30)
+    assert info.value.message.startswith(f"expected 0 or a number of magnitude at least {MIN_MAGNITUDE:.6g}, found 5e-324")
+    with pytest.raises(LamaSyntaxError) as info:
+        loads("(OBJECT (TYPE RECT) (X 1e-320) (Y 1) (Z 1) (NAME A))\n(PART P A)\n", "tiny.lama")
+    _at(info.value, "tiny.lama", 1, 24)
+    # 0, the smallest normal and its negative are numbers.
+    from lama.read.sexpr import parse
+
+    assert [n.value for n in parse(f"0.0 {MIN_MAGNITUDE!r} {-MIN_MAGNITUDE!r} -0.0")] == [0.0, MIN_MAGNITUDE, -MIN_MAGNITUDE, 0.0]

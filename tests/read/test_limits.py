@@ -203,3 +203,5 @@ def test_the_counts_and_depths_are_rows_of_the_docs():
     assert rows["SIDES"][2:4] == [f"from {limits.MIN_SIDES}", f"to {limits.MAX_SIDES}"]
     assert rows["nesting"][3] == f"to {limits.MAX_NESTING}"
     assert rows["INCLUDE depth"][3] == f"to {limits.MAX_INCLUDE_DEPTH}"
+    section = re.search(r"^## Number ranges\n(.*?)(?=^## )", DOCS.read_text(encoding="utf-8"), re.S | re.M).group(1)
+    assert f"magnitude at least {limits.MIN_MAGNITUDE:.6g} (`MIN_MAGNITUDE`" in " ".join(section.split())

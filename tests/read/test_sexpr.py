@@ -268,8 +268,9 @@ def test_to_text(node, text):
     assert parse(text) == (node,)
 
 
-@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan, 5e-324, -1e-310])
 def test_to_text_refuses_non_finite_numbers(value):
+    # ... and subnormal ones: the reader would not read them back.
     with pytest.raises(ValueError):
         to_text(Number(value))
 
@@ -302,7 +303,7 @@ keywords = (
 )
 numbers = st.one_of(
     st.integers(min_value=-(10**30), max_value=10**30),
-    st.floats(allow_nan=False, allow_infinity=False),
+    st.floats(allow_nan=False, allow_infinity=False, allow_subnormal=False),
 ).map(Number)
 strings = st.text(st.one_of(st.characters(), st.sampled_from('"\\\n\t;()[]')), max_size=20).map(String)
 separators = st.just(Separator())

@@ -17,6 +17,7 @@ LLAMA programs, and a Python stack must never be what stops a deep input.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION, Dimension
@@ -51,6 +52,12 @@ MAX_DENSITY = 1e5
 #: convex pieces of a part are still few enough to decompose in a second.
 MIN_SIDES = 3
 MAX_SIDES = 256
+
+#: The smallest magnitude a number written in a file may have, other than 0:
+#: a double's smallest normal value (about 2.2e-308).  Below it a double is
+#: subnormal and the first product turns it into 0 (an emergency stop of
+#: 5e-324 N is 0 N-m as a torque): such a number is a typo, never a quantity.
+MIN_MAGNITUDE = sys.float_info.min
 
 #: How deep brackets may nest in a ``.lama`` file or a LLAMA program: 64.  The
 #: thesis's deepest forms nest about six; the bound keeps every recursive

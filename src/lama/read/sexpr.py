@@ -9,7 +9,9 @@ Lexical rules:
 - ``;`` starts a comment that runs to the end of the line.
 - ``( ... )`` is a list, ``[ ... ]`` a feature path.
 - ``"..."`` is a string; ``\\"``, ``\\\\`` and ``\\n`` are its escapes.
-- A token that reads as a decimal integer or float is a number.
+- A token that reads as a decimal integer or float is a number; a float must
+  be finite and 0 or of magnitude at least
+  :data:`lama.read.limits.MIN_MAGNITUDE` (no subnormal doubles).
 - A token ending in ``:`` (longer than one character) is a keyword; a lone ``:``
   is the step separator of the thesis's strategies.
 - Any other token is a symbol, case-insensitive (kept in upper case).
@@ -26,7 +28,7 @@ from dataclasses import dataclass, field
 from typing import Union
 
 from lama.errors import LamaSyntaxError, SourceSpan
-from lama.read.limits import MAX_NESTING
+from lama.read.limits import MAX_NESTING, MIN_MAGNITUDE
 
 _INT = re.compile(r"[+-]?\d+\Z")
 _FLOAT = re.compile(r"[+-]?(\d+\.\d*|\.\d+|\d+)([eE][+-]?\d+)?\Z")
@@ -155,6 +157,12 @@ def _atom(token: str, span: SourceSpan) -> Node:
         value = float(token)
         if not math.isfinite(value):
             raise LamaSyntaxError(f"expected a finite number, found {token} (too large for a double)", span)
+        if value != 0.0 and abs(value) < MIN_MAGNITUDE:
+            raise LamaSyntaxError(
+                f"expected 0 or a number of magnitude at least {MIN_MAGNITUDE:.6g}, found {token} "
+                "(too small for a double's full precision)",
+                span,
+            )
         return Number(value, span)
     if token == ":":
         return Separator(span)
@@ -252,8 +260,8 @@ def _feature_path(items: list[Node], span: SourceSpan) -> FeaturePath:
 
 def _float_text(value: float) -> str:
     text = repr(value)
-    if text in ("inf", "-inf", "nan"):
-        raise ValueError(f"cannot print the number {text}")
+    if text in ("inf", "-inf", "nan") or (value != 0.0 and abs(value) < MIN_MAGNITUDE):
+        raise ValueError(f"cannot print the number {text}")  # the reader would refuse it
     return text
 
 
