@@ -68,3 +68,27 @@ def test_results_say_how_the_motion_ended():
 def test_the_little_robots_axes_come_from_the_cells_manipulator():
     assert little_robot_axes(Manipulator()) == ("X", "Y", "Z", "R", "G", "VRY", "VG")
     assert little_robot_axes(Manipulator(axes=("X", "Y", "Z", "RZ", "G"))) == ("X", "Y", "Z", "R", "G")
+
+
+def test_a_kinematic_run_never_loads_mujoco():
+    """The registry imports a backend when first built, and the physical model's
+    constants (shared by the kinematic backend) load without MuJoCo."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from lama.constraints.placement import build_world\n"
+        "from lama.llama import read_file, run_program\n"
+        "from lama.read.model import load\n"
+        "from lama.sim.registry import build_backend\n"
+        "from lama.sim.start import draw_start\n"
+        "m = load('examples/inoue/cell.lama')\n"
+        "w, _ = build_world(m.cell, dict(m.parts))\n"
+        "run_program(read_file('examples/inoue/peg.llama'), build_backend('kinematic', draw_start(w, 0)))\n"
+        "print('mujoco' in sys.modules)\n"
+    )
+    root = __import__("pathlib").Path(__file__).resolve().parents[2]
+    r = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "False"

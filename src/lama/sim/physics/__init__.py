@@ -33,7 +33,8 @@ Not modelled: rotations RX, RY, VRX, VRZ (the Little Robot lacks them); errors
 of R, G and the vise; the servos' own dynamics beyond a stiff position loop.
 """
 
-from lama.sim.physics.backend import PhysicsBackend, PhysicsOptions
+from importlib import import_module
+
 from lama.sim.physics.constants import (
     ACCELERATION,
     ADMITTANCE_ROTATION,
@@ -69,9 +70,24 @@ from lama.sim.physics.constants import (
     STALL_TIME,
     STOP_SETTLE_TIME,
 )
-from lama.sim.physics.controller import TickSample
-from lama.sim.physics.penetration import cylinder_depth, polytope_depth
 from lama.sim.protocol import PenetrationReport
+
+#: The names that need MuJoCo, imported when first used: the model's constants
+#: (:mod:`lama.sim.physics.constants`, which the kinematic backend shares) load
+#: without it, so a kinematic run never loads MuJoCo.
+_LAZY = {
+    "PhysicsBackend": "lama.sim.physics.backend",
+    "PhysicsOptions": "lama.sim.physics.backend",
+    "TickSample": "lama.sim.physics.controller",
+    "cylinder_depth": "lama.sim.physics.penetration",
+    "polytope_depth": "lama.sim.physics.penetration",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
     "ACCELERATION",
