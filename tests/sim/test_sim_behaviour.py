@@ -290,6 +290,20 @@ def test_the_jaws_open_and_close_symmetrically_about_the_vises_centre(make):
 
 
 @every_backend
+def test_the_vise_and_the_grip_open_from_their_squeeze_under_the_default_emergency_stop(make):
+    # The vise clamps JAWED and the hand holds HELD from the start, at CLAMP_FORCE
+    # (20 N) and GRIP_FORCE: opening either lets go, and its squeeze, as high as
+    # the default EMERGENCY-STOP (20 N), does not stop it.
+    tol = make.promises
+    b, r = run_in(make, HOLD_CELL, "(CHANGE VG BY 0.5)\n(CHANGE G BY 0.2)")
+    vise, grip = r.trace
+    assert vise.result.termination is Termination.POSITION and grip.result.termination is Termination.POSITION
+    assert vise.result.displacement("VG") == tol.near(0.5 * INCH, tol.position)
+    assert grip.result.displacement("G") == tol.near(0.2 * INCH, tol.position)
+    assert b.world.parts["JAWED"].holder is None and b.world.parts["HELD"].holder is None
+
+
+@every_backend
 def test_the_jaws_clamp_a_part_the_hand_holds_and_keep_it_when_the_hand_lets_go(make):
     # The hand holds JAWED centred between jaws 1.5 in apart: the jaws close on
     # it at its width, and it stays clamped, where it is, as the hand opens and rises.

@@ -16,7 +16,7 @@ ten physics steps a tick:
   the motion stops on the first tick a test fails (FORCE), and each stopped
   axis then holds where it is.  The emergency stop bounds the wrist's forces
   and those of the axes the motion moves (a grip's steady squeeze does not stop
-  a hand motion), and the wrist's torques (and VRY's, when it moves) by the
+  a hand motion, nor the grip or the vise opening from it), and the wrist's torques (and VRY's, when it moves) by the
   command's own torque bound (:attr:`lama.sim.protocol.MotionCommand.torque_bound`).
 - *The reading after a motion* is the one it ended with (GETHF reads what the
   trace records, docs/semantics.md 7).  The contact a stop (FORCE, TIME) left
@@ -213,7 +213,9 @@ class Controller:
         # The emergency stop bounds the wrist's forces and torques and the moving
         # axes' own readings (a grip's steady squeeze does not stop a hand motion);
         # the torques (and the vise's VRY) by the command's torque bound.
-        forces_watched = ("x", "y", "z") + tuple(AXIS_FIELD[a] for a in drives if a in GRIPS)
+        # A grip that opens lets go of what it squeezes: its squeeze does not stop it.
+        forces_watched = ("x", "y", "z") + tuple(
+            AXIS_FIELD[a] for a, dv in drives.items() if a in GRIPS and not dv.target > self.true_position(a))
         torques_watched = ("rx", "ry", "rz") + (("vry",) if "VRY" in drives else ())
         emergency, torque_bound = command.emergency_stop, command.torque_bound
 
