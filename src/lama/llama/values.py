@@ -76,12 +76,17 @@ def describe(v) -> str:
     if is_number(v):
         return f"the number {v!r}"
     if isinstance(v, Quantity):
-        return f"{_a(v.dim)} ({v.si:.6g} SI)"
+        return f"{_a(v.dim)} ({v.si:.6g} {_SI_NAMES[v.dim]})"
     if isinstance(v, Vector):
         return "a plain triple" if v.dim is Dimension.NUMBER else f"a triple of {v.dim.value}s"
     if isinstance(v, Reff):
         return f"the reff {v.label or v.ident}"
     return repr(v)
+
+
+#: The SI unit a quantity is held in, for messages.
+_SI_NAMES = {Dimension.LENGTH: "m", Dimension.ANGLE: "rad", Dimension.FORCE: "N", Dimension.TORQUE: "N m",
+             Dimension.NUMBER: ""}
 
 
 def _a(dim: Dimension) -> str:

@@ -23,7 +23,7 @@ from typing import Sequence
 from lama.errors import LamaInternalError, LamaModelError
 from lama.read.limits import MAX_SIDES, MIN_SIDES, Range
 from lama.read.sexpr import Node, Number, SList, Symbol, to_text
-from lama.units import LENGTH_UNITS, WRAPPERS, Dimension
+from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION, WRAPPERS, Dimension
 
 _PI = re.compile(r"([+-]?)PI(?:/(\d+(?:\.\d+)?))?\Z")
 
@@ -162,11 +162,20 @@ def vector(nodes: Sequence[Node], slot: Dimension, unit: str, where: Node, n: in
 def _range_error(node: Node, rng: Range, unit: str, what: str | None, value: float) -> LamaModelError:
     found = _describe(node)
     if not isinstance(node, Number) and math.isfinite(value):
-        found += f" (= {value:.6g} SI)"
+        found += f" (= {_in_unit(value, rng.dimension, unit)})"
     if rng.low > 0 and math.isfinite(value) and value <= 0:
         return LamaModelError(f"expected a positive {what or rng.what}, found {found}", node.span)
     name = f"{what} to be {rng.what}" if what else rng.what
     return LamaModelError(f"expected {name} {rng.describe(unit)}, found {found}", node.span)
+
+
+def _in_unit(value: float, dimension: Dimension, unit: str) -> str:
+    """An SI ``value`` written in the file's ``unit`` (lengths), radians or plain."""
+    if dimension is Dimension.LENGTH:
+        return f"{value / LENGTH_UNITS[unit]:.6g} {UNIT_ABBREVIATION.get(unit, unit.lower())}"
+    if dimension is Dimension.ANGLE:
+        return f"{value:.6g} rad"
+    return f"{value:.6g}"
 
 
 def checked(node: Node, rng: Range, unit: str, what: str | None = None) -> float:
