@@ -121,3 +121,13 @@ def test_lama_query_says_its_distances_in_the_cells_unit(tmp_path):
     doc = json.loads(r.stdout)
     assert r.returncode == 1 and doc["unit"] == "INCH"
     assert " in" in doc["detail"] and " m " not in doc["detail"] + " " and doc["residual"] == pytest.approx(doc["residual_m"] / 0.0254)
+
+
+def test_the_trace_names_every_axis_a_statement_moves_even_when_it_did_not_move(tmp_path):
+    (tmp_path / "cell.lama").write_text(CELL)
+    (tmp_path / "still.llama").write_text("(UNITS INCH)\n(CHANGE Z BY 0)\n(CHANGE X BY 0.5)\n")
+    r = lama("run", "still.llama", "--cell", "cell.lama", "--seed", "0", "--trace", "t.jsonl", cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    still, move = [json.loads(x) for x in (tmp_path / "t.jsonl").read_text().splitlines()[1:]]
+    assert still["displacements"] == {"Z": 0.0}
+    assert move["displacements"] == {"X": pytest.approx(0.5)}

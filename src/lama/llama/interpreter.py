@@ -753,12 +753,13 @@ class Interpreter:
                         if m.axis == e.axis and local_axis != e.axis), "")
             raise self._fault(f"{self.backend.name} refused {_short(node)}: {_rejection_text(e, self.unit)}{via}",
                               node.span) from None
-        displacements = {}
+        displacements = {}  # every axis the statement moves (0 if it did not move), and any other that moved
+        stated = {local_axis for _, local_axis, _ in parts}
         for local_axis in N.AXES:
             world, sign = (local_axis, 1) if local is None else local.to_manipulator(local_axis)
             d = result.displacement(world)
-            if d:
-                displacements[local_axis] = sign * d
+            if d or local_axis in stated:
+                displacements[local_axis] = sign * d + 0.0
         record = MotionRecord(node.span, expression_text(node), command, result, displacements,
                               self.backend.positions())
         self.trace.append(record)
