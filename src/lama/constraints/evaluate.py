@@ -379,7 +379,9 @@ def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, p
         miss = max(0.0, abs(overlap - want) - max(0.0, world.manipulator.resolution - length_tol))
         res = max(res, miss)
         if miss > length_tol:
-            findings.append(_finding("inserted ", overlap, " of ", want))
+            of = f" ({fraction:g} of the full " if partly else " (the full depth"
+            findings.append(_finding("inserted ", overlap, ", expected ", want, of, full, ")") if partly
+                            else _finding("inserted ", overlap, ", expected ", want, of, ")"))
     # The tilt the bore allows is already bounded by the lateral check above.
     return _verdict(res, ang, findings, length_tol, math.inf)
 
