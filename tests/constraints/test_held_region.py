@@ -33,3 +33,25 @@ def test_a_held_part_away_from_the_hand_is_refused_at_its_place():
     assert e.value.span.line == 6 and "BLOCK" in str(e.value) and "4 in from them" in str(e.value)
     with pytest.raises(LamaModelError):
         world(x=-3)  # the hand moved away instead
+
+
+CLEAR = """(UNITS INCH)
+(OBJECT (TYPE RECT) (X 1.0) (Y 0.5) (Z 0.8) (NAME BLOCK-BODY))
+(PART BLOCK BLOCK-BODY)
+(MANIPULATOR LITTLE-ROBOT (ACCURACY 0.005)
+             (START (X 3) (Y 0) (Z {z}) (R 0) (G 0.2)))
+(TABLE (X 24) (Y 24))
+(PLACE BLOCK (AT 3 0 0.4))
+"""
+
+
+def test_the_hand_at_its_start_is_clear_of_the_cell_by_its_accuracy():
+    # The fingertips over the block's top (0.8 in): 0.01 in above is clear of
+    # any draw within 0.005 in; 0.003 in above is not, nor 0.1 in into it.
+    model = loads(CLEAR.format(z=0.81), "clear.lama")
+    build_world(model.cell, dict(model.parts))
+    for z, said in ((0.803, "0.003 in from BLOCK"), (0.7, "0.1 in into BLOCK")):
+        model = loads(CLEAR.format(z=z), "clear.lama")
+        with pytest.raises(LamaModelError) as e:
+            build_world(model.cell, dict(model.parts))
+        assert said in str(e.value) and (e.value.span.line, e.value.span.column) == (5, 14), str(e.value)

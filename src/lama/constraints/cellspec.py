@@ -46,4 +46,5 @@ class CellSpec:
     obstacles: tuple[ObstacleSpec, ...]
     places: tuple[PlaceSpec, ...]
     unit: str = "INCH"  # the file's length unit, for messages
+    #: Where the MANIPULATOR (its START, when given) is written.
     span: SourceSpan | None = field(default=None, compare=False)

@@ -318,6 +318,7 @@ class _Builder:
                 obstacles=tuple(self.cell.get("obstacles", [])),
                 places=tuple(self.cell.get("places", [])),
                 unit=self.main_unit or "INCH",
+                span=self.cell.get("manipulator_span"),
             )
         return Model(
             parts=MappingProxyType(dict(self.parts)),

@@ -290,17 +290,22 @@ class World:
         open), from the fingertips up the fingers' length.  A part the cell
         puts in the hand (HELD-BY HAND) must lie in it (LANGUAGE.md 4: "a held
         part's pose must agree with" START)."""
+        frame, g = self.start_hand()
+        fx, fy, fz = self.manipulator.finger
+        corners = np.array([[sx * g / 2.0, sy * fy / 2.0, sz * fz] for sx in (-1, 1) for sy in (-1, 1) for sz in (0, 1)])
+        pts = frame.apply(corners)
+        return pts.min(axis=0), pts.max(axis=0)
+
+    def start_hand(self) -> tuple[Frame, float]:
+        """The hand's frame and its opening at the MANIPULATOR's START: X Y Z
+        (default the table's centre, :data:`DEFAULT_START_HEIGHT` up or the
+        reach's top), turned by R; G (default fully open)."""
         m = self.manipulator
         given = {("R" if k == "RZ" else k): float(v) for k, v in m.start}
         top = self.reach_box()[1][2]
         x, y = given.get("X", 0.0), given.get("Y", 0.0)
         z = given.get("Z", min(DEFAULT_START_HEIGHT, top))
-        g = given.get("G", m.max_opening)
-        fx, fy, fz = m.finger
-        corners = np.array([[sx * g / 2.0, sy * fy / 2.0, sz * fz] for sx in (-1, 1) for sy in (-1, 1) for sz in (0, 1)])
-        frame = Frame(rot_z(given.get("R", 0.0)), (x, y, z))
-        pts = frame.apply(corners)
-        return pts.min(axis=0), pts.max(axis=0)
+        return Frame(rot_z(given.get("R", 0.0)), (x, y, z)), given.get("G", m.max_opening)
 
     def reach_box(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """The box ``((xmin, ymin, zmin), (xmax, ymax, zmax))`` (metres, table frame)
