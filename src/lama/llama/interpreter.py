@@ -730,7 +730,7 @@ class Interpreter:
     def _emergency_stop(self, span) -> float:
         e = self._si(self._lookup("EMERGENCY-STOP", span), Dimension.FORCE, "EMERGENCY-STOP", span)
         if not (e > 0 and e * TORQUE_LEVER > 0 and math.isfinite(e)):
-            raise self._fault(f"expected a positive, finite EMERGENCY-STOP (its torque bound too), found {e:.6g} N", span)
+            raise self._fault(f"expected a positive EMERGENCY-STOP, finite and with a torque bound above 0, found {e:.6g} N", span)
         return e
 
     def _execute(self, node, motions: tuple[T.Motion, ...]):
