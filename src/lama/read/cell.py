@@ -106,8 +106,9 @@ def read_manipulator(b: _Builder, node: SList) -> None:
     if "AXES" in props:
         axes = tuple(_symbol(a, "an axis name", props["AXES"]) for a in props["AXES"].items[1:])
         m = replace(m, axes=axes)
-    b.cell["manipulator"] = m
-    b.cell["manipulator_span"] = props["START"].span if "START" in props else node.span
+    span = props["START"].span if "START" in props else node.span
+    b.cell["manipulator"] = replace(m, span=span)
+    b.cell["manipulator_span"] = span
 
 
 def _positive_vec(b: _Builder, p: SList) -> tuple[float, float, float]:

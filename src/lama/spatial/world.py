@@ -17,13 +17,13 @@ as the thesis gives them and converted to SI here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
 
-from lama.errors import LamaModelError
+from lama.errors import LamaModelError, SourceSpan
 from lama.geometry.frame import Frame, rot_z
 from lama.geometry.parts import Part, PartObject, Resolved, resolve
 from lama.geometry.primitives import Cuboid, Feature, Primitive
@@ -65,6 +65,8 @@ class Manipulator:
     axes: tuple[str, ...] = LITTLE_ROBOT_AXES
     #: Where the axes start, ((axis, position), ...) in SI; empty: each backend's default.
     start: tuple[tuple[str, float], ...] = ()
+    #: Where the cell writes the MANIPULATOR (its START, when given), for messages.
+    span: SourceSpan | None = field(default=None, compare=False)
 
     def hand(self, opening: float | None = None) -> Part:
         """The hand as a part: WRIST and FINGER-1 (-x), FINGER-2 (+x), open by

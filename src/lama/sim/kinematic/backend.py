@@ -183,7 +183,8 @@ class KinematicBackend(ManipulatorViews):
             self._world = self._with_vise(world)
         clash = self._clash()
         if clash is not None:
-            raise LamaModelError(f"expected the hand to start clear of the cell, found it {-clash[1]:.3g} m into {clash[0]}")
+            raise LamaModelError(f"expected the hand to start clear of the cell, found it {-clash[1]:.3g} m into {clash[0]} "
+                                 f"(seed {start.seed})", world.manipulator.span)
 
     # --- the protocol's views -------------------------------------------------------
     @property

@@ -190,7 +190,8 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
             if other in self._held and ({g1, g2} & self._finger_geoms):
                 continue
             if c.dist < -OVERLAP_EPS:
-                raise LamaModelError(f"expected the hand to start clear of the cell, found it {-c.dist:.3g} m into {other}")
+                raise LamaModelError(f"expected the hand to start clear of the cell, found it {-c.dist:.3g} m into {other} "
+                                     f"(seed {self._start.seed})", self._world.manipulator.span)
 
     def _settle(self) -> None:
         """Simulate the start for SETTLE_TIME, every axis holding and the start's
