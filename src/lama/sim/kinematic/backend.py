@@ -79,7 +79,6 @@ from lama.tolerances import (
     ROUNDING_FRACTION,
     SLOPE_EPS,
 )
-from lama.units import INCH
 
 #: Seconds without perceptible motion after which a stalled motion is aborted
 #: (the thesis's TIME termination, V.3.2).
