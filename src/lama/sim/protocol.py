@@ -487,9 +487,7 @@ def axis_limits(world: World) -> dict[str, tuple[float, float]]:
 
 def default_start(world: World) -> dict[str, float]:
     """The axes' start when none is given (see :data:`DEFAULT_START_HEIGHT`)."""
-    lim = axis_limits(world)
-    return {"X": 0.0, "Y": 0.0, "Z": min(DEFAULT_START_HEIGHT, lim["Z"][1]), "R": 0.0,
-            "G": world.manipulator.max_opening, "VRY": 0.0, "VG": world.vise.gap if world.vise is not None else 0.0}
+    return {**world.default_hand_start(), "VRY": 0.0, "VG": world.vise.gap if world.vise is not None else 0.0}
 
 
 class ManipulatorViews:

@@ -302,12 +302,15 @@ class World:
         """The hand's frame and its opening at the MANIPULATOR's START: X Y Z
         (default the table's centre, :data:`DEFAULT_START_HEIGHT` up or the
         reach's top), turned by R; G (default fully open)."""
-        m = self.manipulator
-        given = {("R" if k == "RZ" else k): float(v) for k, v in m.start}
+        q = self.default_hand_start()
+        q.update({("R" if k == "RZ" else k): float(v) for k, v in self.manipulator.start})
+        return Frame(rot_z(q["R"]), (q["X"], q["Y"], q["Z"])), q["G"]
+
+    def default_hand_start(self) -> dict[str, float]:
+        """The hand's axes when the cell gives no START: over the table's centre,
+        :data:`DEFAULT_START_HEIGHT` up (or the reach's top), unturned, fully open."""
         top = self.reach_box()[1][2]
-        x, y = given.get("X", 0.0), given.get("Y", 0.0)
-        z = given.get("Z", min(DEFAULT_START_HEIGHT, top))
-        return Frame(rot_z(given.get("R", 0.0)), (x, y, z)), given.get("G", m.max_opening)
+        return {"X": 0.0, "Y": 0.0, "Z": min(DEFAULT_START_HEIGHT, top), "R": 0.0, "G": self.manipulator.max_opening}
 
     def reach_box(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """The box ``((xmin, ymin, zmin), (xmax, ymax, zmax))`` (metres, table frame)
