@@ -40,7 +40,7 @@ from lama.geometry.frame import Frame, rot_z, rotation_between
 from lama.geometry.parts import Part, resolve
 from lama.geometry.primitives import CurvedSide, Face
 from lama.constraints.cellspec import CellSpec, PlaceSpec
-from lama.spatial import coal_adapter
+from lama.constraints.start_state import check_start_state
 from lama.spatial.boxes import Box, Interval
 from lama.spatial.findspace_rotated import convex_hull_2d, nearest_free_point
 from lama.spatial.intersection import IntersectionIndex, Solid
@@ -258,72 +258,8 @@ def build_world(cell: CellSpec, parts: dict[str, Part]) -> tuple[World, dict]:
                 )
         reports[spec.part] = report
     _check_collisions(world, cell)
-    _check_held(world, cell)
-    _check_hand_clear(world, cell)
+    check_start_state(world, cell)
     return world, reports
-
-
-def _check_hand_clear(world: World, cell: CellSpec) -> None:
-    """The hand at its START is clear of the cell by its ACCURACY: a trial draws
-    the hand's positioning error anywhere within +-ACCURACY along X, Y and Z
-    (:mod:`lama.sim.start`), and no draw may start it inside a solid.  A
-    translation ``t`` of the hand closes the signed distance ``d`` of two convex
-    pieces by ``t . n`` (``n`` coal's unit separating direction), at most
-    ACCURACY times ``|n|_1`` within the cube.  Parts the hand carries are its own.
-    Only a START the cell declares is checked: a cell without one may be for
-    planning alone (each backend refuses to start its default hand in a solid)."""
-    m = world.manipulator
-    if not m.start:
-        return
-    frame, g = world.start_hand()
-    hand = Solid.from_part(m.hand(g), frame, name="HAND")
-    carried = set(world.carried_by("HAND"))
-    signed = coal_adapter.SignedDistance()
-    reach = m.accuracy * math.sqrt(3.0)
-    for name, placed in world.placed_all().items():
-        if name in carried:
-            continue
-        other = Solid.from_part(placed.part, placed.pose, name=name)
-        for hp in hand.pieces:
-            for op in other.pieces:
-                if np.any(hp.lo - op.hi > reach) or np.any(op.lo - hp.hi > reach):
-                    continue
-                d = signed(hp.geometry, hp.transform, op.geometry, op.transform)
-                n = signed.normal()
-                norm = float(np.linalg.norm(n))
-                closing = m.accuracy * float(np.abs(n).sum()) / norm if norm > 0 else reach
-                if d - closing < -OVERLAP_EPS:
-                    k = 1.0 / LENGTH_UNITS[cell.unit]
-                    u = UNIT_ABBREVIATION[cell.unit]
-                    where = f"{-d * k:.4g} {u} into" if d < 0 else f"{d * k:.4g} {u} from"
-                    raise LamaModelError(
-                        f"expected the hand at its START clear of the cell by its ACCURACY "
-                        f"({m.accuracy * k:.4g} {u} along each axis), found its {hp.label} {where} {name}",
-                        cell.span,
-                    )
-
-
-def _check_held(world: World, cell: CellSpec) -> None:
-    """Every part the cell puts in the hand (HELD-BY HAND) lies between the
-    fingers at the MANIPULATOR's START (:meth:`World.start_grip_region`), to
-    within the manipulator's ACCURACY: else the hand would carry it from afar."""
-    lo, hi = world.start_grip_region()
-    k = 1.0 / LENGTH_UNITS[cell.unit]
-    u = UNIT_ABBREVIATION[cell.unit]
-    for spec in cell.places:
-        placed = world.parts.get(spec.part)
-        if placed is None or placed.holder != "HAND":
-            continue
-        plo, phi = (np.asarray(b, dtype=float) for b in placed.part.bounds(placed.pose))
-        gap = np.maximum(np.maximum(lo - phi, plo - hi), 0.0)
-        far = float(np.linalg.norm(gap))
-        if far > world.manipulator.accuracy:
-            centre = (lo + hi) / 2.0 * k
-            raise LamaModelError(
-                f"expected {spec.part}, HELD-BY HAND, between the fingers of the hand at its START "
-                f"(around {' '.join(f'{v:.4g}' for v in centre)} {u}), found it {far * k:.4g} {u} from them",
-                spec.span,
-            )
 
 
 def _check_collisions(world: World, cell: CellSpec) -> None:
