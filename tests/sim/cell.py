@@ -19,7 +19,7 @@ import pytest
 from lama.constraints.placement import build_world
 from lama.read import loads
 from lama.sim.kinematic import SPEED_GUARDED
-from lama.sim.start import SENSOR_BIAS_FORCE, nominal_start
+from lama.sim.start import SENSOR_BIAS_FORCE, SENSOR_BIAS_TORQUE, nominal_start
 
 INCH = 0.0254
 #: The manipulator's ACCURACY and RESOLUTION as CELL declares them (metres).
@@ -125,7 +125,8 @@ class Promises:
     ``comply_lag``, how much further per metre a second it lags while it moves
     (N s/m) at ``speed``, a guarded hand motion's speed (m/s); ``squeeze``, how
     far a grip's or the vise's squeeze on a part it holds at rest reads from the
-    squeeze it was set to.
+    squeeze it was set to; ``comply_torque``, how far R's torque, complying or
+    pressing, strays from its goal at the end of a motion (N m).
     """
 
     position: float
@@ -146,6 +147,7 @@ class Promises:
     comply_lag: float
     speed: float
     squeeze: float = 0.0
+    comply_torque: float = 0.0
 
     @staticmethod
     def near(expected: float, tol: float):
@@ -267,6 +269,9 @@ def _physics_promises() -> Promises:
         # ... and it moves at ADMITTANCE_TRANSLATION (2e-3 (m/s)/N) times the force
         # beyond that: following a surface at v it lags by v / ADMITTANCE.
         comply_lag=1.0 / ph.ADMITTANCE_TRANSLATION,
+        # R complying stops within COMPLY_DEADBAND_TORQUE of its goal, plus the
+        # torque's bias and noise.
+        comply_torque=ph.COMPLY_DEADBAND_TORQUE + SENSOR_BIAS_TORQUE + 4 * ph.SENSOR_NOISE_TORQUE,
         speed=ph.SPEED_GUARDED,
         # The grip at rest on a part it holds from the start reads 0.03-0.11 N
         # under its GRIP_FORCE (15 N), the vise within 0.04 N of its CLAMP_FORCE

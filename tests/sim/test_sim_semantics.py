@@ -213,3 +213,52 @@ def test_a_force_threshold_on_a_torque_is_that_force_at_one_inch(make):
     assert rec.result.termination is Termination.FORCE and "WALL" in rec.result.contacts
     assert abs(rec.result.forces.rz) == tol.tripped(4 * OUNCE * INCH, tol.overshoot_torque)
     assert r.value.si == rec.result.forces.rz and r.value.dim.value == "torque"
+
+
+# --- 3. R complies, presses and limits its torque as a translation does -------------------------------
+
+#: The closed fingers 0.1 in from the wall, the hand turned a quarter: +R turns
+#: them into the wall (as in the torque-threshold case above).
+BY_THE_WALL = dict(X=-3.75 + 0.1, Z=1.3, G=0, R=math.pi / 2)
+
+
+def _touching_angle(make) -> float:
+    """R's turn at which the fingers meet the wall, by a guarded rotation."""
+    _, r = run(make, "(CHANGE R BY (DEGREE 45) WHILE (RFORCE < DETECT-CONTACT))", **BY_THE_WALL)
+    (rec,) = r.trace
+    assert rec.result.termination is Termination.FORCE and "WALL" in rec.result.contacts
+    return rec.result.displacement("R")
+
+
+@pytest.mark.parametrize("test", ["(RFORCE = (NEWTON 0.5))", "(RFORCE > (NEWTON 0.5))"])
+@backends()
+def test_r_presses_with_a_torque_while_the_hand_translates_and_reads_it(make, test):
+    # Y slides the hand along the wall while R presses the fingers on it with
+    # 0.5 N at one inch (0.0127 N m): R turns until they touch, then holds the
+    # torque; a range that excludes 0 presses with its bound nearest 0.
+    tol = make.promises
+    b, r = run(make, f"(CHANGE Y BY 0.3 WITH {test})\n(GETHF RFORCE)", **BY_THE_WALL)
+    (rec,) = r.trace
+    res = rec.result
+    assert res.termination is Termination.POSITION and "WALL" in res.contacts
+    assert res.displacement("Y") == tol.near(0.3 * INCH, tol.position)
+    torque = 0.5 * INCH
+    assert res.forces.rz == tol.near(torque, tol.comply_torque)
+    assert r.value.si == res.forces.rz
+    # It turned as far as the wall lets it: where a guarded turn meets the wall,
+    # each contact found within the backend's contact promise at an inch.
+    assert res.displacement("R") == tol.near(_touching_angle(make), 2 * (tol.angle + tol.contact / INCH))
+
+
+@backends()
+def test_a_force_limit_on_a_held_axis_yields_past_it_while_r_turns(make):
+    # R turns the fingers into the wall while X holds below 1 N: X yields once
+    # the wall presses it with 1 N, R completes its turn, and X reads that 1 N.
+    tol = make.promises
+    b, r = run(make, "(CHANGE R BY (DEGREE 45) WITH (XFORCE < (NEWTON 1)))", **BY_THE_WALL)
+    (rec,) = r.trace
+    res = rec.result
+    assert res.termination is Termination.POSITION and "WALL" in res.contacts
+    assert res.displacement("R") == tol.near(math.pi / 4, tol.angle)
+    assert res.displacement("X") > 0.0  # pushed off the wall, to +x
+    assert abs(res.forces.x) == tol.near(1.0, tol.comply + tol.comply_lag * tol.speed)

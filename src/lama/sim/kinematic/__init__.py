@@ -71,7 +71,10 @@ The model (deterministic; every constant is documented where it is defined, in
 - *Compliance in rotation* (thesis V.1.1, fig. 5.2: MATE's ``(CHANGE R BY
   (RADIAN -0.1) WITH (AND (XFORCE = f) (ZFORCE = 0) (YFORCE = -f)))``, PUSH-INTO's
   ``(RFORCE = 0)``).  A hand motion that turns R while X, Y or Z comply, or
-  moves while R complies (holding a torque of 0), goes in steps that move no
+  moves while R complies (holding a torque of 0, or pressing with one: R then
+  turns at the physical rotational admittance's speed until it touches), or
+  turns while an axis holds below a force limit (it yields once a jam's
+  reading would pass the limit), goes in steps that move no
   point of the hand more than :data:`TURN_STEP_RESOLUTIONS` resolutions: the
   driven axes take their step, the complying ones the least correction (a
   rotation weighed by :data:`TURN_ROTATION_RADIUS`, the physical admittances'

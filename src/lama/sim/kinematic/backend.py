@@ -32,10 +32,12 @@ from lama.sim.physics.constants import (
     ADMITTANCE_TRANSLATION,
     CLAMP_FORCE,
     COMPLY_DEADBAND,
+    COMPLY_DEADBAND_TORQUE,
     COMPLY_MAX_SPEED,
     GRIP_FORCE,
     GRIP_SPEED_FREE,
     GRIP_SPEED_GUARDED,
+    ROTATION_RADIUS,
     ROTATION_SPEED_FREE,
     ROTATION_SPEED_GUARDED,
     SPEED_FREE,
@@ -386,10 +388,7 @@ class KinematicBackend(ManipulatorViews):
             return self._ended(self._held_fast(targets, pushes, guard, bounds, base))
         ranges = dict(command.comply_range)
         if "R" in comply or "R" in ranges or ((comply or ranges) and targets.get("R", 0.0)):
-            if ranges:
-                axis = next(iter(ranges))
-                raise MotionRejected("the kinematic backend turns while complying to a force, not within a range", axis)
-            return self._ended(self._turn_complying(targets, pushes, guard, bounds, base, comply, guarded))
+            return self._ended(self._turn_complying(targets, pushes, guard, bounds, base, comply, guarded, ranges))
         return self._ended(self._run(targets, pushes, guard, bounds, base, comply, guarded, ranges))
 
     def _base(self) -> Forces:
@@ -724,7 +723,8 @@ class KinematicBackend(ManipulatorViews):
             return None
         return c.normal if hand_mover else -c.normal
 
-    def _passed_limit(self, limit_axes, yielded, now: Forces, coeffs, lam) -> tuple[int, float] | None:
+    def _passed_limit(self, limit_axes, yielded, now: Forces, coeffs, lam,
+                      field=("x", "y", "z")) -> tuple[int, float] | None:
         """The force-limited axis whose reading first passes its range as the force of
         a block rises, before the force ``lam`` at which the motion ends (None: it
         stalls at MAX_FORCE), and the bound it passes; None if none does."""
@@ -733,7 +733,7 @@ class KinematicBackend(ManipulatorViews):
         for c, (lo, hi) in limit_axes.items():
             if c in yielded:
                 continue
-            k = "xyz"[c]
+            k = field[c]
             rate = coeffs.get(k, 0.0)
             if rate == 0.0:
                 continue
@@ -907,6 +907,14 @@ class KinematicBackend(ManipulatorViews):
         second)."""
         return min(COMPLY_MAX_SPEED, ADMITTANCE_TRANSLATION * max(abs(f) - COMPLY_DEADBAND, 0.0))
 
+    @staticmethod
+    def _press_rate(t: float) -> float:
+        """How fast R pressing with ``t`` N m turns toward what it presses on: the
+        physical backend's rotational admittance on nothing to press, less its
+        COMPLY_DEADBAND_TORQUE, at most COMPLY_MAX_SPEED over ROTATION_RADIUS
+        (radians a second)."""
+        return min(COMPLY_MAX_SPEED / ROTATION_RADIUS, ADMITTANCE_ROTATION * max(abs(t) - COMPLY_DEADBAND_TORQUE, 0.0))
+
     def _seek(self, scene: Scene, origin: np.ndarray, c: int, f: float, most: float = math.inf) -> tuple[float, bool]:
         """Move the hand along axis ``c`` in the direction of ``f`` until it touches,
         at most ``most`` metres and to the limit; (the signed distance moved,
@@ -963,7 +971,7 @@ class KinematicBackend(ManipulatorViews):
         return AXIS_FIELD[axis]
 
     # --- turning while complying (thesis V.1.1: MATE and PUSH-INTO) --------------------------------
-    def _turn_complying(self, targets, pushes, guard, bounds, base, comply, guarded) -> MotionResult:
+    def _turn_complying(self, targets, pushes, guard, bounds, base, comply, guarded, ranges=None) -> MotionResult:
         """A hand motion that turns R while other axes comply, or moves while R
         complies (MATE's ``(CHANGE R BY (RADIAN -0.1) WITH (AND (XFORCE = ...) ...))``,
         PUSH-INTO's ``(CHANGE X BY ... WITH (AND ... (RFORCE = 0)))``, fig. 5.2).
@@ -978,12 +986,25 @@ class KinematicBackend(ManipulatorViews):
         reached is checked on the true distances and corrected again, the step
         halved where that fails.  A pressing axis seeks contact before every
         step, as in translation.  Where no correction lets any of the driven step
-        through, the motion is blocked and the force rises as at any jam."""
+        through, the motion is blocked and the force rises as at any jam.
+
+        R presses like a translation (``(RFORCE = t)``, t not 0: it turns toward
+        t's sign at the physical admittance's speed while nothing resists, and
+        reads t while something does).  A range (docs/semantics.md 3) presses
+        with its bound nearest 0 when it excludes 0; one that holds 0 is a force
+        limit: the axis holds until a jam's rising reading would pass the range,
+        then complies from there on, reading that bound while it is pushed."""
         if any(a in targets for a in ("G", "VG", "VRY")):
             axis = next(a for a in ("G", "VG", "VRY") if a in targets)
             raise MotionRejected("the kinematic backend complies in rotation only while the hand alone moves", axis)
-        if comply.get("R", 0.0) != 0.0:
-            raise MotionRejected("the kinematic backend turns R to hold a torque of 0 only, not to press", "R")
+        comply = dict(comply)
+        limit_axes: dict[int, tuple[float, float]] = {}
+        for a, (lo, hi) in (ranges or {}).items():
+            if lo <= 0.0 <= hi:
+                limit_axes[("X", "Y", "Z", "R").index(a)] = (lo, hi)
+            else:
+                comply[a] = lo if lo > 0.0 else hi
+        yielded: dict[int, float] = {}
         q0 = dict(self._q)
         world = self._world
         axes = ("X", "Y", "Z", "R")
@@ -998,6 +1019,7 @@ class KinematicBackend(ManipulatorViews):
         others = [i for i in items if i.group != H and not (i.owner == "HAND")]
         free = [axes.index(a) for a in comply]  # the complying components of (x, y, z, r)
         pressing = {axes.index(a): f for a, f in comply.items() if f != 0.0}
+        field = ("x", "y", "z", "rz")
         res = self._manipulator.resolution
         ell = TURN_STEP_RESOLUTIONS * res
         origin = np.array([q0["X"], q0["Y"], q0["Z"]])
@@ -1091,8 +1113,8 @@ class KinematicBackend(ManipulatorViews):
             # as far as the contacts let it (the target of the correction).
             press = np.zeros(4)
             for c, f in pressing.items():
-                press[c] = math.copysign(self._press_speed(f) * T, f)
-            press_size = float(np.max(np.abs(press[:3]))) if pressing else 0.0
+                press[c] = math.copysign((self._press_rate(f) if c == 3 else self._press_speed(f)) * T, f)
+            press_size = max(float(np.max(np.abs(press[:3]))), abs(press[3]) * reach()) if pressing else 0.0
             s = 0.0
             blocked = False
             h = 1.0
@@ -1130,7 +1152,9 @@ class KinematicBackend(ManipulatorViews):
             now = base
             for c, f in pressing.items():
                 if engaged.get(c):
-                    now = replace(now, **{"xyz"[c]: f})
+                    now = replace(now, **{field[c]: f})
+            for c, f in yielded.items():
+                now = replace(now, **{field[c]: f})
             o = origin + moved[:3]
             rows = []
             for d, _J, n, p in linear(pairs(CONTACT_GAP * 10.0), np.zeros(4)):
@@ -1143,6 +1167,12 @@ class KinematicBackend(ManipulatorViews):
                 jam = np.sign(drive)
             coeffs = {k: float(v) for k, v in zip(("x", "y", "z", "rx", "ry", "rz"), jam) if abs(v) > JAM_RESIDUAL}
             lam, forces = stop_force(now, coeffs, guard, {self._field(k): p for k, p in pushes.items()}, *bounds)
+            passed = self._passed_limit(limit_axes, yielded, now, coeffs, lam, field)
+            if passed is not None:  # a force limit yields before anything trips: it complies from here on
+                c, bound = passed
+                yielded[c] = bound
+                free.append(c)
+                continue
             if lam is not None:
                 termination = Termination.FORCE
                 break
@@ -1154,7 +1184,13 @@ class KinematicBackend(ManipulatorViews):
             forces = base
             for c, f in pressing.items():
                 if engaged.get(c):
-                    forces = replace(forces, **{"xyz"[c]: f})
+                    forces = replace(forces, **{field[c]: f})
+            if yielded:  # a yielded limit carries its bound while a contact pushes along it
+                after = linear(pairs(10.0 * CONTACT_GAP), np.zeros(4))
+                for c, f in yielded.items():
+                    scale = TURN_ROTATION_RADIUS if c == 3 else 1.0
+                    if any(d <= 10.0 * CONTACT_GAP and abs(J[c]) / scale > NORMAL_SNAP for d, J, _n, _p in after):
+                        forces = replace(forces, **{field[c]: f})
         # --- the new state ------------------------------------------------------------------
         q = self._q
         for k, a in enumerate(axes):
