@@ -204,3 +204,27 @@ SWEEP_TURN_EXCESS = 0.001 * INCH
 #: The resolution (metres) to which the ends of a contact range are found:
 #: 1 nm, far below the manipulator's resolution (0.001 in).
 CONTACT_RANGE_EPS = 1e-9
+
+# --- relations as ranges and motion relations (lama.constraints) -------------
+
+#: How far inside a relation's boundary a compiled range keeps its poses
+#: (metres): twice RELATION_LENGTH_EPS, so every pose drawn from a range holds
+#: when checked on the state, whatever the rounding of the two routes.
+RANGE_MARGIN = 2e-6
+
+#: FREE-TO-MOVE without an amount: the part must be free to move this far
+#: (metres) both ways along the axis: 0.01 in, twenty times the clearances LAMA
+#: plans for (so a peg held by a fit's clearance is not "free"), far below a
+#: part's size.
+FREE_MOVE_PROBE = 0.01 * INCH
+
+#: FREE-TO-ROTATE without an amount: the part must be free to turn this far
+#: (radians) both ways about the axis: 10 degrees, beyond the slack any fit
+#: leaves a cuboid in a cuboid hole (clearance over half-size below 0.17).
+FREE_ROTATE_PROBE = 0.17453292519943295
+
+#: FREE-TO-MOVE / FREE-TO-ROTATE are checked at poses along the motion no
+#: further apart than this (metres) for any point of the moving part: 0.001 in,
+#: the Little Robot's resolution.  A collision shallower than about this, met
+#: and left between two checked poses, can go unseen.
+FREE_MOTION_STEP = 0.001 * INCH
