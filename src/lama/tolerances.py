@@ -228,3 +228,13 @@ FREE_ROTATE_PROBE = 0.17453292519943295
 #: the Little Robot's resolution.  A collision shallower than about this, met
 #: and left between two checked poses, can go unseen.
 FREE_MOTION_STEP = 0.001 * INCH
+
+# --- start states (lama.constraints.start_state) -----------------------------
+
+#: The sagitta (metres) of the polygon a positive cylinder becomes when a start
+#: state measures a held or clamped part's width across the fingers or the jaws
+#: (cylinders true where it matters, docs/design.md principle 4): 10 nm, so a
+#: rod's width is true to 20 nm, far below any ACCURACY the width is compared
+#: with and below the digits a message prints (CYLINDER_SAGITTA, 1 um, would
+#: report a 5 mm rod as 4.998 mm).  1e-9 costs ~30 s on the piston, 1e-8 ~0.5 s.
+START_WIDTH_SAGITTA = 1e-8
