@@ -13,7 +13,8 @@ import pytest
 
 from lama.cli import example_path
 from lama.constraints.evaluate import evaluate
-from lama.constraints.placement import ORIENTATION_STEPS, InitialCollision, NoPlacement, build_world
+from lama.constraints.placement import (ORIENTATION_STEPS, SUPPORT_WITHIN, InitialCollision, NoPlacement,
+                                        PlacementOptions, build_world)
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_z
 from lama.read import load, loads
@@ -149,7 +150,9 @@ def test_a_long_part_fits_only_turned_fig_3_6():
 (OBSTACLE SE (TYPE RECT) (X 1) (Y 1) (Z 1) (AT 1.2 -1.2 0.5))
 (PLACE LONG SUCH-THAT (AGAINST [LONG BOTTOM] [TABLE TOP]) (NEAR 0 0))"""
     model = loads(text, "fig36.lama")
-    world, reports = build_world(model.cell, dict(model.parts))
+    # The thesis's figure keeps the rod on the table: the support rule that
+    # asks the footprint to stay within the support face.
+    world, reports = build_world(model.cell, dict(model.parts), PlacementOptions(support=SUPPORT_WITHIN))
     theta = reports["LONG"]["theta_rad"]
     # Longer than the table's side (3.4 in): it fits only along the free diagonal.
     assert math.cos(theta) * math.sin(theta) > 0.4  # near 45 (or 225) degrees
@@ -194,7 +197,7 @@ def test_no_room_carries_its_evidence():
 (PLACE BIG SUCH-THAT (AGAINST [BIG BOTTOM] [TABLE TOP]))"""
     model = loads(text, "room.lama")
     with pytest.raises(NoPlacement) as e:
-        build_world(model.cell, dict(model.parts))
+        build_world(model.cell, dict(model.parts), PlacementOptions(support=SUPPORT_WITHIN))
     assert e.value.support == "TABLE" and "POST" in e.value.obstacles
 
 

@@ -40,8 +40,8 @@ from typing import Sequence
 import numpy as np
 
 from lama.spatial.boxes import Box
-from lama.tolerances import (DIVISION_FLOOR, OVERLAP_EPS, REGION_EDGE_EPS, ROUNDING_ANGLE, ROUNDING_AREA,
-                             ROUNDING_LENGTH)
+from lama.tolerances import (DIVISION_FLOOR, OVERLAP_EPS, REGION_EDGE_EPS, RELATION_LENGTH_EPS, ROUNDING_ANGLE,
+                             ROUNDING_AREA, ROUNDING_LENGTH)
 
 
 def convex_hull_2d(points: np.ndarray) -> np.ndarray:
@@ -175,14 +175,25 @@ class RotatedFit:
 
 def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.ndarray,
                        point: Sequence[float], limit: float = np.inf,
-                       bounds: Box | None = None) -> RotatedFit | None:
+                       bounds: Box | None = None, within: np.ndarray | None = None,
+                       touch: Sequence[int] = ()) -> RotatedFit | None:
     """The legal reference point nearest ``point`` at one orientation, or None.
 
     ``target`` is the target's footprint (convex, CCW) relative to its reference
     point; ``obstacles`` the obstacles' convex footprints; the target must lie in
     ``region`` (a 2-D box).  Only obstacles whose grown footprint comes within
     ``limit`` of ``point`` are considered (the caller's best distance so far).
-    ``bounds``, if given, further bounds the reference point itself (a 2-D box).
+    ``bounds``, if given, further bounds the reference point itself (a 2-D box);
+    ``within``, a convex CCW polygon (of at least three points), too: the
+    reference point must lie in it (to :data:`lama.tolerances.ROUNDING_LENGTH`),
+    so a constraint's range of positions, which need not be aligned with the
+    axes, narrows the search exactly -- its edges are boundary pieces like the
+    region's sides, and so are among the candidates.  ``touch`` names obstacles
+    (indices into ``obstacles``) of which the target must touch one: the
+    reference point lies on that obstacle's grown boundary (inside it by at most
+    ``OVERLAP_EPS``, outside by at most :data:`lama.tolerances.RELATION_LENGTH_EPS`).
+    Every point of such a boundary nearest ``point`` is a candidate already, so
+    the answer is still the exact nearest.
     """
     p = np.asarray(point, dtype=float)
     tlo, thi = target.min(axis=0), target.max(axis=0)
@@ -191,7 +202,16 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
     if bounds is not None:
         rlo = np.maximum(rlo, bounds.lo[:2])
         rhi = np.minimum(rhi, bounds.hi[:2])
+    if within is not None:
+        within = np.asarray(within, dtype=float)
+        if len(within) < 3:
+            return None
+        rlo = np.maximum(rlo, within.min(axis=0))
+        rhi = np.minimum(rhi, within.max(axis=0))
     if np.any(rlo > rhi):
+        return None
+    touch = tuple(int(i) for i in touch)
+    if touch and not obstacles:
         return None
     # Every legal point lies in the rectangle [rlo, rhi]: none is nearer p than
     # the rectangle is (up to the rounding REGION_EDGE_EPS admits).
@@ -201,7 +221,7 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
     # Widen the search radius until the answer lies within it: only obstacles
     # whose grown bounds come within the radius can block or shape it.
     if not obstacles:
-        return _nearest(p, rlo, rhi, [], limit)
+        return _nearest(p, rlo, rhi, [], limit, within)
     lows = np.array([ob.min(axis=0) for ob in obstacles]) - thi
     highs = np.array([ob.max(axis=0) for ob in obstacles]) - tlo
     gaps = np.linalg.norm(np.maximum(np.maximum(lows - p, p - highs), 0.0), axis=1)
@@ -211,6 +231,12 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
     gaps[apart] = np.inf
     # An obstacle inside another changes no point's legality: never grown.
     gaps[_covered(obstacles)] = np.inf
+    if touch:
+        # An obstacle to touch is grown first: only its boundary is legal.
+        t = np.array(touch)
+        gaps[t] = np.where(apart[t], np.inf, 0.0)
+        if np.all(np.isinf(gaps[t])):
+            return None
     reach = float(np.linalg.norm(thi - tlo))
     radius = min(limit, 2.0 * reach)
     # Once the radius takes in the whole rectangle, every obstacle that can
@@ -232,7 +258,11 @@ def nearest_free_point(region: Box, obstacles: Sequence[np.ndarray], target: np.
             # this one would, and more.
             radius = wider
             continue
-        fit = _nearest(p, rlo, rhi, [g for g in grown.values() if len(g) >= 3], radius)
+        live = [i for i, g in grown.items() if len(g) >= 3]
+        touching = [k for k, i in enumerate(live) if i in touch] if touch else None
+        if touch and not touching:
+            return None
+        fit = _nearest(p, rlo, rhi, [grown[i] for i in live], radius, within, touching)
         if fit is not None and fit.distance <= radius:
             return fit
         if last:
@@ -298,7 +328,8 @@ _FIRST_BATCH = 64
 
 
 def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.ndarray],
-             limit: float) -> RotatedFit | None:
+             limit: float, within: np.ndarray | None = None,
+             touching: list[int] | None = None) -> RotatedFit | None:
     """The nearest legal candidate among ``grown`` obstacles (see the module docstring).
 
     The same answer as checking every candidate, found with less work: the
@@ -320,8 +351,18 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
     inner = np.array([_depth(*ln, c[None, :])[0] for ln, c in zip(lines, centre)]) - OVERLAP_EPS - ROUNDING_LENGTH
     outer = np.array([np.linalg.norm(g - c, axis=1).max() for g, c in zip(grown, centre)]) + ROUNDING_LENGTH
 
+    within_lines = _edge_lines(within) if within is not None else None
+
     def legal(pts: np.ndarray) -> np.ndarray:
         ok = np.all((pts >= rlo - REGION_EDGE_EPS) & (pts <= rhi + REGION_EDGE_EPS), axis=1)
+        if within_lines is not None:
+            ok &= _depth(*within_lines, pts) >= -ROUNDING_LENGTH
+        if touching is not None:
+            on = np.zeros(len(pts), dtype=bool)
+            for k in touching:
+                d = _depth(*lines[k], pts)
+                on |= d >= -RELATION_LENGTH_EPS
+            ok &= on
         inside = np.all((pts[:, None, :] >= glo[None, :, :]) & (pts[:, None, :] <= ghi[None, :, :]), axis=2)
         for k in np.nonzero((inside & ok[:, None]).any(axis=0))[0]:
             near = np.nonzero(ok & inside[:, k])[0]
@@ -377,7 +418,7 @@ def _nearest(p: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, grown: list[np.nda
     if legal(p[None, :])[0]:
         return RotatedFit(p, 0.0, count)
     rect = np.array([[rlo[0], rlo[1]], [rhi[0], rlo[1]], [rhi[0], rhi[1]], [rlo[0], rhi[1]]])
-    segments = [rect] + grown
+    segments = [rect] + grown + ([within] if within is not None else [])
     owner = np.concatenate([np.full(len(s), k) for k, s in enumerate(segments)])
     starts = np.vstack(segments)
     ends = np.vstack([np.roll(s, -1, axis=0) for s in segments])
