@@ -45,13 +45,16 @@ import numpy as np
 
 from lama.constraints.relations import ORDER_RELATIONS, WEAK_RELATIONS, Direction, Ref, Relation
 from lama.errors import LamaModelError
-from lama.geometry.frame import Frame
+from lama.geometry.frame import Frame, rot_axis
 from lama.geometry.links import faces_overlap
 from lama.geometry.parts import Part, Resolved
-from lama.geometry.primitives import CurvedSide, Cylinder, Face
-from lama.spatial.intersection import Solid, distance
+from lama.geometry.primitives import Center, Cuboid, CurvedSide, Cylinder, Face
+from lama.spatial.intersection import IntersectionIndex, Solid, distance
 from lama.spatial.world import World
-from lama.tolerances import DEGENERATE_EPS, DIVISION_FLOOR, OVERLAP_EPS, RELATION_ANGLE_EPS, RELATION_LENGTH_EPS
+from lama.tolerances import (
+    DEGENERATE_EPS, DIRECTION_EPS, DIVISION_FLOOR, FREE_MOTION_STEP, FREE_MOVE_PROBE, FREE_ROTATE_PROBE, OVERLAP_EPS,
+    RELATION_ANGLE_EPS, RELATION_LENGTH_EPS,
+)
 from lama.units import UNIT_ABBREVIATION, length_from_si
 
 
@@ -203,16 +206,111 @@ def _face(g: _Geom, relation: str) -> Face:
     return f
 
 
-def _polygon_gap(mine: Face, theirs: Face) -> float:
-    """How far ``mine``, projected on ``theirs``' plane, is from overlapping it."""
-    if faces_overlap(mine, theirs, Frame.identity()):
-        return 0.0
-    inv = theirs.frame.inverse()
-    c = inv.apply(mine.center)[:2]
-    hu, hv = theirs.half_extent if theirs.radius == 0 else (theirs.radius, theirs.radius)
-    gap_out = np.maximum(np.abs(c) - np.array([hu, hv]), 0.0)
-    size = max(mine.half_extent) if mine.radius == 0 else mine.radius
-    return max(float(np.linalg.norm(gap_out)) - size, RELATION_LENGTH_EPS * 2)
+# --- faces in a plane (AGAINST, OVERLAPS: thesis III.4 (6), (7)) ---------------------------
+
+#: Sides of the polygon a tilted disc's projection is drawn with (its vertices
+#: lie on the ellipse, so the polygon is inside the true projection).
+_ELLIPSE_SIDES = 64
+
+
+def face_shape_2d(face: Face, plane: Frame):
+    """``face`` projected along ``plane``'s z into its xy plane: ``("disc", c, r)``
+    or ``("poly", (k, 2) points)`` (convex, either winding)."""
+    inv = plane.inverse()
+    if face.radius > 0:
+        n = inv.apply_direction(face.normal)
+        if abs(abs(float(n[2])) - 1.0) < DIRECTION_EPS:
+            return ("disc", inv.apply(face.center)[:2], face.radius)
+        ang = np.linspace(0.0, 2.0 * math.pi, _ELLIPSE_SIDES, endpoint=False)
+        local = np.column_stack([face.radius * np.cos(ang), face.radius * np.sin(ang), np.zeros(len(ang))])
+    else:
+        hu, hv = face.half_extent
+        local = np.array([[-hu, -hv, 0.0], [hu, -hv, 0.0], [hu, hv, 0.0], [-hu, hv, 0.0]])
+    return ("poly", inv.apply(face.frame.apply(local))[:, :2])
+
+
+def _hull_2d(pts: np.ndarray) -> np.ndarray:
+    """Convex hull, counter-clockwise (monotone chain)."""
+    p = np.unique(np.round(np.asarray(pts, dtype=float), 15), axis=0)
+    if len(p) < 3:
+        return p
+    p = p[np.lexsort((p[:, 1], p[:, 0]))]
+
+    def half(points):
+        out: list = []
+        for q in points:
+            while len(out) >= 2 and (out[-1][0] - out[-2][0]) * (q[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0]) <= 0:
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(p), half(p[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def point_polygon_signed_distance(q: np.ndarray, hull: np.ndarray) -> float:
+    """Signed distance of ``q`` to a convex polygon (CCW hull): negative inside,
+    minus the distance to the nearest edge."""
+    if len(hull) < 3:
+        if len(hull) == 0:
+            return math.inf
+        if len(hull) == 1:
+            return float(np.linalg.norm(q - hull[0]))
+        a, b = hull
+        t = float(np.clip(np.dot(q - a, b - a) / max(float(np.dot(b - a, b - a)), DIVISION_FLOOR), 0.0, 1.0))
+        return float(np.linalg.norm(q - (a + t * (b - a))))
+    inside = True
+    best_out = math.inf
+    best_in = math.inf
+    m = len(hull)
+    for i in range(m):
+        a, b = hull[i], hull[(i + 1) % m]
+        e = b - a
+        length = float(np.linalg.norm(e))
+        if length < DIVISION_FLOOR:
+            continue
+        nrm = np.array([e[1], -e[0]]) / length  # outward for CCW
+        h = float(np.dot(q - a, nrm))
+        if h > 0:
+            inside = False
+        best_in = min(best_in, -h)
+        t = float(np.clip(np.dot(q - a, e) / (length * length), 0.0, 1.0))
+        best_out = min(best_out, float(np.linalg.norm(q - (a + t * e))))
+    return -best_in if inside else best_out
+
+
+def shapes_signed_distance(a, b) -> float:
+    """Signed distance between two convex plane shapes of :func:`face_shape_2d`:
+    their gap, or minus the shortest slide that separates them (the depth of
+    their overlap)."""
+    if a[0] == "disc" and b[0] == "disc":
+        return float(np.linalg.norm(a[1] - b[1])) - a[2] - b[2]
+    if a[0] == "disc" or b[0] == "disc":
+        disc, poly = (a, b) if a[0] == "disc" else (b, a)
+        return point_polygon_signed_distance(disc[1], _hull_2d(poly[1])) - disc[2]
+    diff = (a[1][:, None, :] - b[1][None, :, :]).reshape(-1, 2)
+    return point_polygon_signed_distance(np.zeros(2), _hull_2d(diff))
+
+
+def face_overlap_distance(mine: Face, theirs: Face) -> float:
+    """``mine`` projected along ``theirs``' normal against ``theirs``: the gap
+    between them in its plane, or minus the depth of their overlap."""
+    return shapes_signed_distance(face_shape_2d(mine, theirs.frame), face_shape_2d(theirs, theirs.frame))
+
+
+def _overlap_miss(mine: Face, theirs: Face) -> tuple[float, float]:
+    """(residual, gap) of the OVERLAPS part of AGAINST: the faces must overlap
+    by at least :data:`RELATION_LENGTH_EPS` (a positive area, not an edge or a
+    corner shared); the residual is 0 then, else how far they are from it."""
+    sd = face_overlap_distance(mine, theirs)
+    return max(0.0, sd + 2.0 * RELATION_LENGTH_EPS), max(0.0, sd)
+
+
+def _overlap_finding(mine: Face, theirs: Face, gap: float) -> Finding:
+    if gap > 0:
+        return _finding("faces do not overlap (apart by ", gap, ")")
+    depth = -face_overlap_distance(mine, theirs)
+    return _finding("faces only touch (overlapping ", max(depth, 0.0), " deep, at an edge or a corner)")
 
 
 def evaluate(relation: Relation, world: World, length_tol: float = RELATION_LENGTH_EPS,
@@ -242,6 +340,8 @@ def evaluate(relation: Relation, world: World, length_tol: float = RELATION_LENG
         return _fits_in(relation.args[0], world, length_tol, angle_tol, partly=True, fraction=relation.value)
     if kind == "FITS-IN":
         return _fits_in(relation, world, length_tol, angle_tol, partly=False, fraction=None)
+    if kind in ("FREE-TO-MOVE", "FREE-TO-ROTATE"):
+        return _free(relation, world)
     args = [a if isinstance(a, Direction) else _geom(world, a) for a in relation.args]
     if kind in ("FACING+", "FACING-"):
         u, v = _orientation(args[0]), _orientation(args[1])
@@ -251,13 +351,14 @@ def evaluate(relation: Relation, world: World, length_tol: float = RELATION_LENG
         return _planar(kind, args[0], args[1], length_tol, angle_tol)
     if kind == "OVERLAPS":
         a, b = _face(args[0], kind), _face(args[1], kind)
-        gap = _polygon_gap(a, b)
-        return _verdict(gap, 0.0, [_finding("faces apart by ", gap)] if gap else [], length_tol, angle_tol)
+        miss, gap = _overlap_miss(a, b)
+        findings = [_finding("faces apart by ", gap) if gap > 0 else _overlap_finding(a, b, gap)] if miss > length_tol else []
+        return _verdict(miss, 0.0, findings, length_tol, angle_tol)
     if kind == "CONTACT":
         return _contact(args[0], args[1], world, length_tol)
     if kind in ORDER_RELATIONS or kind in WEAK_RELATIONS:
         axis, sense = ORDER_RELATIONS.get(kind) or WEAK_RELATIONS[kind]
-        a, b = _bounds(args[0]), _bounds(args[1])
+        a, b = extent(args[0]), extent(args[1])
         if kind in ORDER_RELATIONS:
             # A LEFT-OF B: A's rightmost part left of B's leftmost part.
             miss = (a[1][axis] - b[0][axis]) if sense < 0 else (b[1][axis] - a[0][axis])
@@ -286,10 +387,10 @@ def _planar(kind: str, a: _Geom, b: _Geom, length_tol: float, angle_tol: float) 
         res = dist
         findings = [_finding("off the plane by ", dist)] if dist > length_tol else []
         if kind == "AGAINST":
-            gap = _polygon_gap(fa, fb)
-            res = max(res, gap)
-            if gap > 0:
-                findings.append(_finding("faces do not overlap (apart by ", gap, ")"))
+            miss, gap = _overlap_miss(fa, fb)
+            res = max(res, miss)
+            if miss > length_tol:
+                findings.append(_overlap_finding(fa, fb, gap))
         if kind == "ALIGNED&CENTERED":
             d = fa.center - fb.center
             lateral = float(np.linalg.norm(d - np.dot(d, n) * n))
@@ -326,45 +427,113 @@ def _planar(kind: str, a: _Geom, b: _Geom, length_tol: float, angle_tol: float) 
     raise LamaModelError(f"expected faces or cylinders in {kind}, found {a.ref} and {b.ref}", a.ref.span)
 
 
+def prism_of(resolved: Resolved, ref: Ref):
+    """The object a FITS-IN argument names (an object, its feature, or a part
+    whose root is one): its primitive (CYL, RECT, CYL-HOLE or RECT-HOLE) and its
+    frame in its part's frame.  Its axis is its local z (a RECT's Z edge)."""
+    obj = resolved.obj if resolved.obj is not None else resolved.part.object((resolved.subpart or resolved.part).root)
+    if not isinstance(obj.primitive, (Cylinder, Cuboid)):
+        raise LamaModelError(f"expected a CYL, RECT, CYL-HOLE or RECT-HOLE, found {ref}", ref.span)
+    return obj.primitive, obj.frame
+
+
+def prism_length(prim) -> float:
+    return prim.length if isinstance(prim, Cylinder) else prim.z
+
+
+def hole_walls(hole) -> tuple[np.ndarray, np.ndarray]:
+    """The bore's walls in its cross-section: outward unit normals (k, 2) and
+    their distances from the axis (k,): a CYL-HOLE's circumscribed n-gon
+    (LANGUAGE.md 3: a fit is decided on it), a RECT-HOLE's four sides."""
+    if isinstance(hole, Cylinder):
+        n = hole.sides
+        ang = 2.0 * np.pi * np.arange(n) / n
+        return np.column_stack([np.cos(ang), np.sin(ang)]), np.full(n, hole.radius)
+    return (np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]),
+            np.array([hole.x, hole.x, hole.y, hole.y]) / 2.0)
+
+
+def peg_reach(peg, normals: np.ndarray, turn_x: np.ndarray) -> np.ndarray:
+    """How far the peg's cross-section reaches from its axis along each of
+    ``normals`` (k, 2), its local x along ``turn_x`` (a unit 2-vector): its
+    radius for a CYL, its half-extents projected for a RECT."""
+    if isinstance(peg, Cylinder):
+        return np.full(len(normals), peg.radius)
+    ty = np.array([-turn_x[1], turn_x[0]])
+    return np.abs(normals @ turn_x) * peg.x / 2.0 + np.abs(normals @ ty) * peg.y / 2.0
+
+
+def can_fit(peg, hole) -> bool:
+    """Whether the peg's cross-section fits the hole's at some turn, with
+    clearance (III.4 (9): "the object's maximum radius is less than that of the
+    hole"; for cuboids, turned to match)."""
+    normals, dist = hole_walls(hole)
+    if isinstance(peg, Cylinder):
+        return bool(np.all(peg.radius < dist))
+    for k in range(360):
+        a = math.pi * k / 180.0
+        if np.all(peg_reach(peg, normals, np.array([math.cos(a), math.sin(a)])) < dist):
+            return True
+    return False
+
+
 def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, partly: bool,
              fraction: float | None) -> Verdict:
+    """FITS-IN (thesis III.4 (9)) for a CYL or a RECT in a CYL-HOLE or a RECT-HOLE."""
     if rel.kind != "FITS-IN":
         raise LamaModelError(f"expected PARTLY to modify FITS-IN, found {rel.kind}", rel.span)
     peg_g, hole_g = _geom(world, rel.args[0]), _geom(world, rel.args[1])
-    peg, pf = _cylinder(peg_g)
-    hole, hf = _cylinder(hole_g)
+    peg, pf_local = prism_of(peg_g.resolved, peg_g.ref)
+    hole, hf_local = prism_of(hole_g.resolved, hole_g.ref)
+    if peg.negative:
+        raise LamaModelError(f"expected a solid (CYL or RECT) as the first argument of FITS-IN, found {peg_g.ref}, a {peg.type_name}",
+                             peg_g.ref.span)
     if not hole.negative:
-        raise LamaModelError(f"expected a hole (CYL-HOLE) as the second argument of FITS-IN, found {hole_g.ref}", hole_g.ref.span)
+        raise LamaModelError(f"expected a hole (CYL-HOLE or RECT-HOLE) as the second argument of FITS-IN, found {hole_g.ref}, a {hole.type_name}",
+                             hole_g.ref.span)
+    pf, hf = peg_g.pose @ pf_local, hole_g.pose @ hf_local
     ha = hf.axis(2)
     ang = min(_angle(pf.axis(2), ha), _angle(pf.axis(2), -ha))
     # The peg's extent along the hole's axis, from the hole's centre.
     s = float(np.dot(pf.translation - hf.translation, ha))
-    half = peg.length / 2.0 * abs(float(np.dot(pf.axis(2), ha)))
-    lo, hi = max(s - half, -hole.length / 2.0), min(s + half, hole.length / 2.0)
+    plen, hlen = prism_length(peg), prism_length(hole)
+    half = plen / 2.0 * abs(float(np.dot(pf.axis(2), ha)))
+    lo, hi = max(s - half, -hlen / 2.0), min(s + half, hlen / 2.0)
     overlap = max(0.0, hi - lo)
-    full = min(peg.length, hole.length)
-    clearance = hole.radius - peg.radius
-    # The bore is the hole's circumscribed n-gon (LANGUAGE.md 3): the peg's axis
-    # may stray from the hole's by the clearance towards each flat, further
-    # towards its corners.  Checked at both ends of the common length, which
-    # also bounds the tilt the bore allows.
-    n = hole.sides
-    normals = np.column_stack([np.cos(2 * np.pi * np.arange(n) / n), np.sin(2 * np.pi * np.arange(n) / n)])
+    full = min(plen, hlen)
+    normals, dist = hole_walls(hole)
+    both_round = isinstance(peg, Cylinder) and isinstance(hole, Cylinder)
+    clearance = float(dist.min() - peg.radius) if both_round else 0.0
+    # The peg's cross-section, at both ends of the common length, within the
+    # bore's walls (which also bounds the tilt the bore allows): the peg's axis
+    # point there, its section turned as the peg's x is in the hole's plane.
     inv = hf.inverse()
+    px = inv.apply_direction(pf.axis(0))[:2]
+    turn_x = px / np.linalg.norm(px) if np.linalg.norm(px) > DEGENERATE_EPS else np.array([1.0, 0.0])
+    reach = peg_reach(peg, normals, turn_x)
+    beyond = -math.inf
     lateral = 0.0
     if overlap > 0:
         cos_axis = float(np.dot(pf.axis(2), ha))
         for z in (lo, hi):
             t = (z - s) / cos_axis if abs(cos_axis) > DEGENERATE_EPS else 0.0
             d = inv.apply(pf.translation + t * pf.axis(2))[:2]
+            beyond = max(beyond, float((normals @ d + reach - dist).max()))
             lateral = max(lateral, float((normals @ d).max()))
     findings = []
-    res = max(0.0, lateral - clearance)
-    if clearance <= 0:
-        res = max(res, -clearance + length_tol * 2)
-        findings.append(_finding("the peg's radius is not below the hole's (by ", -clearance, ")"))
-    elif lateral > clearance + length_tol:
-        findings.append(_finding("the peg's axis is ", lateral, " towards the bore's wall, beyond the clearance ", clearance))
+    res = max(0.0, beyond)
+    if not can_fit(peg, hole):
+        res = max(res, length_tol * 2)
+        if both_round:
+            findings.append(_finding("the peg's radius is not below the hole's (by ", -clearance, ")"))
+        else:
+            findings.append(_finding("the peg's cross-section (", *_section_pieces(peg), ") does not fit the hole's (",
+                                     *_section_pieces(hole), ") at any turn"))
+    elif beyond > length_tol:
+        if both_round:
+            findings.append(_finding("the peg's axis is ", lateral, " towards the bore's wall, beyond the clearance ", clearance))
+        else:
+            findings.append(_finding("the peg's cross-section reaches ", beyond, " beyond the hole's wall"))
     if partly and fraction is None:
         if overlap <= length_tol:
             res = max(res, length_tol * 2 - overlap)
@@ -384,6 +553,45 @@ def _fits_in(rel: Relation, world: World, length_tol: float, angle_tol: float, p
                             else _finding("inserted ", overlap, ", expected ", want, of, ")"))
     # The tilt the bore allows is already bounded by the lateral check above.
     return _verdict(res, ang, findings, length_tol, math.inf)
+
+
+def _section_pieces(prim) -> tuple:
+    """A cross-section's size as finding pieces (lengths in the cell's unit)."""
+    if isinstance(prim, Cylinder):
+        return ("diameter ", 2.0 * prim.radius)
+    return (prim.x, " x ", prim.y)
+
+
+def feature_extent(feature) -> np.ndarray | None:
+    """``[[min xyz], [max xyz]]`` of a feature placed in the world: a point
+    (CENTER) is itself, a face its outline's extremes, a SIDE its cylinder's;
+    None for no feature (the whole object or part: use its solid)."""
+    if isinstance(feature, Center):
+        p = feature.frame.translation
+        return np.vstack([p, p])
+    if isinstance(feature, Face):
+        c = feature.center
+        if feature.radius > 0:
+            n = feature.normal
+            ext = feature.radius * np.sqrt(np.clip(1.0 - n**2, 0.0, 1.0))
+        else:
+            r = feature.frame.rotation
+            ext = np.abs(r[:, 0]) * feature.half_extent[0] + np.abs(r[:, 1]) * feature.half_extent[1]
+        return np.vstack([c - ext, c + ext])
+    if isinstance(feature, CurvedSide):
+        a = feature.axis
+        ext = np.abs(a) * feature.half_length + feature.radius * np.sqrt(np.clip(1.0 - a**2, 0.0, 1.0))
+        c = feature.frame.translation
+        return np.vstack([c - ext, c + ext])
+    return None
+
+
+def extent(g: _Geom) -> np.ndarray:
+    """The extremes an order relation compares (thesis III.4 (10)-(11),
+    LANGUAGE.md 5): a point feature's are the point itself, a face's its
+    outline's, a solid's its outermost points."""
+    ext = feature_extent(g.feature)
+    return _bounds(g) if ext is None else ext
 
 
 def _bounds(g: _Geom) -> np.ndarray:
@@ -406,3 +614,128 @@ def _contact(a: _Geom, b: _Geom, world: World, length_tol: float) -> Verdict:
     return _verdict(gap, 0.0, [_finding(gap, " apart")] if gap > length_tol else [], length_tol, math.inf)
 
 
+
+
+# --- motion relations (thesis III.4: FREE-TO-MOVE, FREE-TO-ROTATE) --------------------
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A motion relation made concrete: the parts that move (the object's part
+    and what it carries), the axis (a point and a unit direction, world), the
+    motion's parameters (metres along the axis, or radians about it, right
+    handed) from ``lo`` to ``hi`` (0 is where the part is)."""
+
+    moving: tuple[str, ...]
+    point: np.ndarray
+    direction: np.ndarray
+    rotation: bool
+    lo: float
+    hi: float
+
+    def displacement(self, t: float) -> Frame:
+        if not self.rotation:
+            return Frame.translation_only(t * self.direction)
+        r = rot_axis(self.direction, t)
+        return Frame(r, self.point - r @ self.point, check=False)
+
+
+def motion_of(relation: Relation, world: World) -> Motion:
+    """The axis and the range of a FREE-TO-MOVE or FREE-TO-ROTATE (docs/language.md):
+    ``X``/``Y``/``Z`` are the table's axes and ``UP``/``DOWN`` its vertical,
+    through the origin of what the first argument names; a feature names its
+    own axis: a face's normal through its centre, a cylinder's, a hole's or a
+    SIDE's axis, an object's local z, through its centre.  With an amount the
+    motion runs from 0 to it (either sign); without, it runs
+    :data:`FREE_MOVE_PROBE` or :data:`FREE_ROTATE_PROBE` both ways."""
+    ref = relation.args[0]
+    g = _geom(world, ref)
+    name = ref.path[0]
+    if name not in world.parts:
+        raise LamaModelError(f"expected a movable part as the first argument of {relation.kind}, found {ref}", ref.span)
+    point = g.frame.translation
+    if relation.axis is not None:
+        direction = np.eye(3)[("X", "Y", "Z").index(relation.axis)]
+    else:
+        about = relation.args[1]
+        if isinstance(about, Direction):
+            direction = np.array(about.vector)
+        else:
+            ga = _geom(world, about)
+            f = ga.feature
+            if isinstance(f, Face):
+                direction, point = f.normal, f.center
+            elif isinstance(f, CurvedSide):
+                direction, point = f.axis, f.frame.translation
+            elif f is None:
+                obj = ga.resolved.obj if ga.resolved.obj is not None else ga.part.object((ga.resolved.subpart or ga.part).root)
+                frame = ga.pose @ obj.frame
+                direction, point = frame.axis(2), frame.translation
+            else:
+                raise LamaModelError(f"expected an axis (X, Y, Z, UP, DOWN, a face, a cylinder, a hole or a SIDE) in "
+                                     f"{relation.kind}, found {about}, a point", about.span)
+    rotation = relation.kind == "FREE-TO-ROTATE"
+    if relation.value is None:
+        probe = FREE_ROTATE_PROBE if rotation else FREE_MOVE_PROBE
+        lo, hi = -probe, probe
+    else:
+        lo, hi = sorted((0.0, float(relation.value)))
+    moving = (name,) + tuple(n for n in world.carried_by(name) if n != name)
+    return Motion(moving, np.asarray(point, dtype=float), np.asarray(direction, dtype=float) / np.linalg.norm(direction),
+                  rotation, lo, hi)
+
+
+def motion_samples(motion: Motion, reach: float) -> np.ndarray:
+    """The motion's parameters at which it is checked, from 0 outwards both
+    ways, no point of a part within ``reach`` of the axis travelling more than
+    :data:`FREE_MOTION_STEP` between two (translations: ``reach`` unused)."""
+    per = reach if motion.rotation else 1.0
+    out = [0.0]
+    for end in (motion.hi, motion.lo):
+        if end == 0.0:
+            continue
+        n = max(1, math.ceil(abs(end) * per / FREE_MOTION_STEP))
+        out.extend(end * k / n for k in range(1, n + 1))
+    return np.array(out)
+
+
+def _free(relation: Relation, world: World) -> Verdict:
+    """FREE-TO-MOVE / FREE-TO-ROTATE on the state: the part (and what it carries)
+    moved over the motion's range meets nothing else of the cell beyond touching
+    (OVERLAP_EPS), checked at poses :data:`FREE_MOTION_STEP` apart on exact
+    geometry (true cylinders, bores as their n-gons)."""
+    motion = motion_of(relation, world)
+    placed = world.placed_all()
+    index = IntersectionIndex([Solid.from_part(p.part, p.pose, name=n) for n, p in placed.items() if n not in motion.moving])
+    movers = [Solid.from_part(placed[n].part, placed[n].pose, name=n) for n in motion.moving]
+    reach = 0.0
+    for m in movers:
+        b = m.bounds()
+        corners = np.array([[x, y, z] for x in (b.lo[0], b.hi[0]) for y in (b.lo[1], b.hi[1]) for z in (b.lo[2], b.hi[2])])
+        rel = corners - motion.point
+        reach = max(reach, float(np.linalg.norm(rel - np.outer(rel @ motion.direction, motion.direction), axis=1).max()))
+    worst = 0.0
+    first = None
+    samples = motion_samples(motion, reach)
+    # Each sense is followed outwards from 0 to its first meeting.
+    for sense in (samples[samples >= 0.0], samples[samples <= 0.0][::-1] if motion.lo < 0 else samples[:0]):
+        for t in sorted(sense, key=abs):
+            d = motion.displacement(float(t))
+            hits = [h for m in movers for h in index.query(m.moved(d), ignore=motion.moving)]
+            if hits:
+                deepest = max(hits, key=lambda h: h.depth)
+                worst = max(worst, deepest.depth)
+                if first is None or abs(t) < abs(first[0]):
+                    first = (float(t), deepest)
+                break
+    if first is None:
+        return Verdict(True, 0.0, 0.0)
+    t, hit = first
+    if motion.rotation:
+        what = _finding(f"{hit.solid_a} meets {hit.solid_b} ({hit.label_b}) turned {math.degrees(t):.4g} deg "
+                        f"(the turn spans {math.degrees(motion.lo):.4g} to {math.degrees(motion.hi):.4g} deg), ",
+                        hit.depth, " deep")
+    else:
+        what = _finding(f"{hit.solid_a} meets {hit.solid_b} ({hit.label_b}) moved ", t, " (the motion spans ",
+                        motion.lo, " to ", motion.hi, "), ", hit.depth, " deep")
+    return Verdict(False, max(worst, 2 * RELATION_LENGTH_EPS), 0.0, (what,))

@@ -83,11 +83,22 @@ def read_relation(node: Node, unit: str) -> Relation:
         value = checked(args[1], ANGLE_TOLERANCE if angular else LENGTH_TOLERANCE, unit, "the tolerance of ALMOST")
         return Relation(kind, (inner,), value=value, span=node.span)
     if kind in MOTION_RELATIONS:
-        if len(args) not in (2, 3) or not isinstance(args[1], Symbol) or args[1].name not in ("X", "Y", "Z"):
-            raise LamaModelError(f"expected ({kind} object X|Y|Z [amount])", node.span)
+        # (FREE-TO-MOVE object axis [amount]): the axis is X, Y or Z (the
+        # table's, through the object's frame), UP or DOWN, or a feature whose
+        # orientation vector it is (a face's normal, a cylinder's or hole's axis).
+        shape = f"expected ({kind} object X|Y|Z|UP|DOWN|[feature] [amount])"
+        if len(args) not in (2, 3):
+            raise LamaModelError(shape, node.span)
         rng = COORDINATE if kind == "FREE-TO-MOVE" else ANGLE
         value = checked(args[2], rng, unit, f"the amount of {kind}") if len(args) == 3 else None
-        return Relation(kind, (read_ref(args[0]),), value=value, axis=args[1].name, span=node.span)
+        moved = read_ref(args[0])
+        if not isinstance(moved, Ref):
+            raise LamaModelError(f"{shape}: the object moved, found {to_text(args[0])}", args[0].span)
+        if isinstance(args[1], Symbol) and args[1].name in ("X", "Y", "Z"):
+            return Relation(kind, (moved,), value=value, axis=args[1].name, span=node.span)
+        if isinstance(args[1], Symbol) and args[1].name not in ("UP", "DOWN"):
+            raise LamaModelError(f"{shape}: the axis, found {args[1].name}", args[1].span)
+        return Relation(kind, (moved, read_ref(args[1])), value=value, span=node.span)
     want = _ARITY[kind]
     if len(args) != want:
         raise LamaModelError(f"expected {want} arguments to {kind}, found {len(args)}", node.span)
