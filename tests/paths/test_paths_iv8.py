@@ -26,7 +26,7 @@ from lama.paths import (
     path_report,
 )
 from lama.paths.pick import hand_start, plan_pick_and_place
-from lama.paths.tolerances import RISE_CLEARANCE
+from lama.paths.tolerances import LIFT_MARGIN, RISE_CLEARANCE
 from lama.tolerances import OVERLAP_EPS
 from tests.grasp._helpers import ROD_DESTINATION, ROD_INSERTION, example_world
 
@@ -95,10 +95,16 @@ def test_rising_above_the_piston_clears_it(iv8):
     world, held, scene, start, goal, planned = iv8
     assert planned.method == "rise-above"
     w = planned.path.waypoints
-    assert len(w) == 4
-    up, across, down = w[0:2], w[1:3], w[2:4]
+    assert len(w) == 5
+    # The rod stands on the table: first it is lifted straight off it (IV.1),
+    # by the lift height (the margin and the accuracy: this cell declares no
+    # uncertainty).
+    lift = planned.legs[0]
+    assert lift.method == "lift" and (w[1].x, w[1].y) == (start.x, start.y)
+    assert w[1].z - start.z == pytest.approx(LIFT_MARGIN + held.manipulator.accuracy, abs=1e-12)
+    up, across, down = w[1:3], w[2:4], w[3:5]
     # Rise at the start's xy, across at one height, descend at the goal's xy.
-    assert (up[1].x, up[1].y) == (start.x, start.y) and up[1].z > start.z
+    assert (up[1].x, up[1].y) == (start.x, start.y) and up[1].z > w[1].z
     assert across[0].z == across[1].z
     assert (down[0].x, down[0].y) == (goal.x, goal.y) and w[-1] == goal
     # The height clears the top of the piston (the highest thing the straight
@@ -108,7 +114,20 @@ def test_rising_above_the_piston_clears_it(iv8):
     assert across[0].z + scene.lowest == pytest.approx(piston_top + margin, abs=1e-12)
     assert across[0].z == pytest.approx(clearance_height(scene, ("PISTON",)), abs=1e-12)
     assert planned.check.clear
-    assert [leg.method for leg in planned.legs] == ["rise-above"] * 3
+    assert [leg.method for leg in planned.legs] == ["lift"] + ["rise-above"] * 3
+
+
+def test_the_rod_is_lifted_off_the_table_and_not_set_down_into_the_cavity(pick):
+    """The destination pinches the bar between the cavity's walls (it is as wide
+    as the cavity): no direction leaves both, so there is no set-down; the rod
+    goes down into it, and the contacts there are the insertion's (IV.8)."""
+    t = pick.transfer_leg
+    assert t.lift is not None and t.lift.solids == ("TABLE",)
+    assert t.lift.direction == pytest.approx((0.0, 0.0, 1.0))
+    assert t.set_down is None and t.pinched is not None and t.pinched.reason == "trapped"
+    normals = sorted(tuple(round(v, 9) + 0.0 for v in s.normal) for s in t.pinched.supports)
+    assert {s.solid for s in t.pinched.supports} == {"PISTON"}
+    assert normals == [(-1.0, 0.0, 0.0), (1.0, 0.0, 0.0)]
 
 
 def test_the_rise_above_path_is_clear_to_raw_coal(iv8):
@@ -126,7 +145,9 @@ def test_the_path_checks_clear_against_the_world(iv8):
     from lama.paths import Path
     closed = Path(planned.path.waypoints, 0.1 * INCH)
     assert check_path_in(world, closed).blocking == ("ROD",)
-    assert check_path_in(world, closed).blocked_segments == (0,)
+    # (on the lift and on the rise above it: the fingers leave the rod's shaft
+    # end only once the hand has risen past it)
+    assert check_path_in(world, closed).blocked_segments == (0, 1)
 
 
 def test_the_last_part_of_the_path_meets_the_pin_and_the_piston(iv8):
@@ -177,7 +198,10 @@ def test_the_report_of_the_iv8_path(iv8, GRIP):
     json.dumps(doc)
     assert doc["ok"] is True and doc["unit"] == "INCH"
     assert doc["path"]["method"] == "rise-above"
-    assert [round(w["z"], 3) for w in doc["path"]["waypoints"]] == [1.01, 2.915, 2.915, 2.376]
+    assert [round(w["z"], 3) for w in doc["path"]["waypoints"]] == [1.01, 1.115, 2.915, 2.915, 2.376]
+    assert doc["path"]["lift"]["solids"] == ["TABLE"] and doc["path"]["set_down"] is None
+    assert set(s["solid"] for s in doc["path"]["pinched_at_destination"]["supports"]) == {"PISTON"}
+    assert "lift: 0.105 in straight up off TABLE" in text and "no set-down: the destination pinches ROD" in text
     assert doc["path"]["straight"]["clear"] is False and "PISTON" in doc["path"]["straight"]["blocking"]
     assert set(doc["unavoidable_contacts"]["solids"]) == {"PISTON", "PISTON-PIN"}
     assert "PISTON" in text and "rise-above" in text and "contacts unavoidable" in text

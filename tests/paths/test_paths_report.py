@@ -46,15 +46,24 @@ def test_the_rod_is_carried_over_the_vise_in_the_piston_cell(piston):
     assert path["method"] == "rise-above"
     assert set(path["straight"]["blocking"]) == {"VISE"}
     ws = path["waypoints"]
-    assert len(ws) == 4 and ws[1]["z"] == ws[2]["z"] > 2.0  # over the vise's 2 in jaws
+    # Lifted off the table, over the vise's 2 in jaws, set down on the table.
+    assert [leg["method"] for leg in path["legs"]] == ["lift", "rise-above", "rise-above", "rise-above", "set-down"]
+    assert len(ws) == 6 and ws[2]["z"] == ws[3]["z"] > 2.0
+    lift = 0.1 + 0.005 + 0.02  # the margin, the accuracy, the rod's declared POSITION uncertainty
+    assert ws[1]["z"] - ws[0]["z"] == pytest.approx(lift) and ws[4]["z"] - ws[5]["z"] == pytest.approx(lift)
+    assert path["lift"]["solids"] == ["TABLE"] and path["set_down"]["solids"] == ["TABLE"]
+    assert path["lift"]["direction"] == pytest.approx([0.0, 0.0, 1.0]) and path["lift"]["height"] == pytest.approx(lift)
     assert path["length"] == pytest.approx(sum(
         math.dist((a["x"], a["y"], a["z"]), (b["x"], b["y"], b["z"])) for a, b in zip(ws, ws[1:])))
-    # Put down on the table: the rod's bar meets the table under the accuracy.
-    contacts = doc["unavoidable_contacts"]
-    assert contacts["solids"] == ["TABLE"] and contacts["accuracy"] == pytest.approx(0.005)
-    z = [r for r in contacts["ranges"] if r["axis"] == "Z"]
+    # Set down on the table: the rod's bar meets the table under the accuracy,
+    # the contact wanted (the part on its support), not an unavoidable one.
+    desired = doc["desired_contacts"]
+    assert desired["solids"] == ["TABLE"] and desired["accuracy"] == pytest.approx(0.005)
+    z = [r for r in desired["ranges"] if r["axis"] == "Z"]
     assert z and all(r["range"][0] == pytest.approx(-0.005) and r["range"][1] < 0 for r in z)
-    assert "rise-above" in text and "VISE" in text and "TABLE" in text
+    assert doc["unavoidable_contacts"]["solids"] == []
+    assert "rise-above" in text and "VISE" in text and "lift: 0.125 in straight up off TABLE" in text
+    assert "set-down: 0.125 in straight down onto TABLE" in text
     # The waypoints re-checked with raw coal, the rod in the hand.
     start = tuple(ws[0][a] * (1.0 if a == "r" else INCH) for a in "xyzr")
     held = piston.attach("ROD", HAND)

@@ -121,6 +121,19 @@ class ApproachContacts:
     def ranges_of(self, solid: str, axis: str | None = None) -> tuple[ContactRange, ...]:
         return tuple(r for r in self.ranges if r.solid == solid and (axis is None or r.axis == axis))
 
+    def partition(self, pairs) -> tuple["ApproachContacts", "ApproachContacts"]:
+        """(the contacts between a mover and a solid of ``pairs`` -- (mover,
+        solid) tuples, say a set-down's supports, the desired contacts -- and
+        the rest)."""
+        pairs = set(pairs)
+        hit = lambda c: (c.mover, c.solid) in pairs  # noqa: E731
+        mine = ApproachContacts(self.goal, self.accuracy, self.approach, tuple(c for c in self.potential if hit(c)),
+                                tuple(r for r in self.ranges if hit(r)))
+        rest = ApproachContacts(self.goal, self.accuracy, self.approach,
+                                tuple(c for c in self.potential if not hit(c)),
+                                tuple(r for r in self.ranges if not hit(r)))
+        return mine, rest
+
     def to_dict(self, unit: str = "M") -> dict:
         k = 1.0 / LENGTH_UNITS[unit]
         return {

@@ -139,4 +139,67 @@ class NoPathFound(PathPlanningError):
         return d
 
 
-__all__ = ["EndpointInCollision", "NoPathFound", "OutOfReach", "PathPlanningError", "RiseAboveFailed"]
+class NoDeparture(PathPlanningError):
+    """A lift off the part's supports, or a set-down onto them, cannot be made
+    (thesis IV.1: the transfer lifts the part, moves it and puts it down;
+    :mod:`lama.paths.depart`).
+
+    ``kind``: ``LIFT`` or ``SET-DOWN``; ``supports``: the contacts the part
+    has there, each with its normal; ``reason``: ``"trapped"`` (no direction
+    leaves every face it touches: it could only slide), ``"reach"`` (the pose
+    clear of the supports is out of reach) or ``"blocked"`` (``segment``, the
+    leg's check, names what is in the way).
+    """
+
+    def __init__(self, message: str, kind: str, part: str, supports: tuple[object, ...], reason: str,
+                 segment: "SegmentCheck | None" = None):
+        super().__init__(message)
+        self.kind = kind
+        self.part = part
+        self.supports = tuple(supports)
+        self.reason = reason
+        self.segment = segment
+
+    @property
+    def blocking(self) -> tuple[str, ...]:
+        if self.segment is not None:
+            return self.segment.blocking
+        return tuple(dict.fromkeys(s.solid for s in self.supports))
+
+    def evidence(self) -> dict:
+        d = super().evidence()
+        d.update(leg=self.kind, part=self.part, reason=self.reason,
+                 supports=[s.to_dict() for s in self.supports],
+                 segment=None if self.segment is None else self.segment.to_dict())
+        return d
+
+
+class ClampedInVise(PathPlanningError):
+    """The part is clamped in the vise (CLAMPED-BY VISE) and its removal was
+    planned without the vise opening first: it cannot leave closed jaws.
+
+    ``vise``: the vise's name; ``opening``: the gap between its jaws (metres);
+    ``jaws``: the part's contacts with the vise (its jaws and base), each with
+    its normal.  Plan the removal with the vise opening first
+    (:func:`lama.paths.pick.plan_pick_and_place`'s ``open_vise``).
+    """
+
+    def __init__(self, message: str, part: str, vise: str, opening: float, jaws: tuple[object, ...]):
+        super().__init__(message)
+        self.part = part
+        self.vise = vise
+        self.opening = float(opening)
+        self.jaws = tuple(jaws)
+
+    @property
+    def blocking(self) -> tuple[str, ...]:
+        return (self.vise,)
+
+    def evidence(self) -> dict:
+        d = super().evidence()
+        d.update(part=self.part, vise=self.vise, opening=self.opening, jaws=[s.to_dict() for s in self.jaws])
+        return d
+
+
+__all__ = ["ClampedInVise", "EndpointInCollision", "NoDeparture", "NoPathFound", "OutOfReach", "PathPlanningError",
+           "RiseAboveFailed"]

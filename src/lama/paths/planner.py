@@ -138,15 +138,7 @@ class PathPlanner:
         """A collision-free path from ``start`` to ``goal``; raises a
         :class:`~lama.paths.errors.PathPlanningError` with its evidence."""
         scene, o = self.scene, self.options
-        for which, p in (("start", start), ("goal", goal)):
-            bad = scene.reach.violations(p)
-            if bad:
-                raise OutOfReach(f"the {which} pose is out of the manipulator's reach: {', '.join(bad)}", p, bad)
-        for which, p in (("start", start), ("goal", goal)):
-            hits = check_pose(scene, p)
-            if hits:
-                names = ", ".join(dict.fromkeys(f"{c.mover} into {c.solid}" for c in hits))
-                raise EndpointInCollision(f"the {which} pose collides: {names}", which, p, hits)
+        check_ends(scene, start, goal)
         straight = check_segment(scene, start, goal, exact_boxes=True)
         queries: list[SamplingQuery] = []
         failures: list[RiseAboveFailed] = []
@@ -200,6 +192,20 @@ class PathPlanner:
         return PlannedPath(path, method, tuple(legs), straight, tuple(queries), final, tuple(failures))
 
 
+def check_ends(scene: PathScene, start: HandPose, goal: HandPose) -> None:
+    """Step 1 of the planner: both ends in reach (:class:`OutOfReach`) and free
+    of collision (:class:`EndpointInCollision`, with the collisions)."""
+    for which, p in (("start", start), ("goal", goal)):
+        bad = scene.reach.violations(p)
+        if bad:
+            raise OutOfReach(f"the {which} pose is out of the manipulator's reach: {', '.join(bad)}", p, bad)
+    for which, p in (("start", start), ("goal", goal)):
+        hits = check_pose(scene, p)
+        if hits:
+            names = ", ".join(dict.fromkeys(f"{c.mover} into {c.solid}" for c in hits))
+            raise EndpointInCollision(f"the {which} pose collides: {names}", which, p, hits)
+
+
 def _shortcut_legs(scene: PathScene, legs: list[Leg], rng: np.random.Generator, attempts: int) -> list[Leg]:
     """The whole path shortcut once the sampler has had a part in it: the sampled
     stretch ends where a rise-above sub-problem ended (above the start, say),
@@ -224,4 +230,4 @@ def plan_path(scene: PathScene, start: HandPose, goal: HandPose, options: PathOp
     return PathPlanner(scene, options).plan(start, goal)
 
 
-__all__ = ["PathOptions", "PathPlanner", "PlannedPath", "plan_path"]
+__all__ = ["PathOptions", "PathPlanner", "PlannedPath", "check_ends", "plan_path"]

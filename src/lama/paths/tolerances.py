@@ -51,6 +51,27 @@ RISE_CLEARANCE = 0.1 * INCH
 #: new segment; a path that needs more is handed to the sampling planner.
 RISE_MAX_DEPTH = 8
 
+# --- the transfer's lift and set-down (IV.1, :mod:`lama.paths.depart`) ------------------
+
+#: Two solids closer than this (metres, coal's signed distance of two convex
+#: pieces) touch: the part *rests on* or leans against the other, which is one
+#: of its supports, and it must leave it along the contact's normal.  10 um:
+#: ten times the true cylinder's polygon sagitta
+#: (:data:`lama.tolerances.CYLINDER_SAGITTA`, 1 um), so a cylinder lying on the
+#: table is found on it whatever its polygon's turn, and a hundredth of the
+#: Little Robot's accuracy (0.005 in = 127 um), so nothing the hand could put
+#: apart is taken as touching.  A swept piece of a support pair overlapping the
+#: support by no more than this along a lift is the polygon, not a collision.
+SUPPORT_GAP = 1e-5
+
+#: The margin (metres) by which a lift ends clear of every support, and a
+#: set-down starts, beyond the hand's ACCURACY and the part's own uncertainty
+#: (:func:`lama.paths.depart.lift_height`).  0.1 in, the rise-above's margin
+#: (:data:`RISE_CLEARANCE`): twenty times the Little Robot's accuracy, so the
+#: carry that follows cannot graze the face the part left ("avoid close calls",
+#: IV.7.1).
+LIFT_MARGIN = RISE_CLEARANCE
+
 # --- the sampling planner (RRT-Connect, used where rise-above fails) --------------------
 
 #: The seed of every random choice of the path layer unless the caller gives one.
@@ -110,6 +131,7 @@ __all__ = [
     "DEFAULT_START_HEIGHT",
     "DEFAULT_SEED",
     "GRIP_HEIGHT_FRACTION",
+    "LIFT_MARGIN",
     "POSE_EPS",
     "RISE_CLEARANCE",
     "RISE_MAX_DEPTH",
@@ -119,6 +141,7 @@ __all__ = [
     "R_LIMITS",
     "SAMPLING_MARGIN",
     "SAMPLING_TURN_MARGIN",
+    "SUPPORT_GAP",
     "SWEEP_TURN_EXCESS",
     "SHORTCUT_ATTEMPTS",
 ]
