@@ -50,6 +50,21 @@ What the model holds (every number is a documented constant below):
   and :data:`GRIP_SOLIMP`: a 2 um compliant skin, so that a heavy part's load
   spreads over a pad's face instead of flickering between its edges.
 
+- *The start* (LANGUAGE.md 4, "The start state"): the model's reference
+  configuration (``qpos0``) is the start the caller gives, by default the
+  cell's own (:func:`start_axes`: the MANIPULATOR's START, the VISE's OPENING,
+  the fingers and the jaws on what they hold), and the keyframe ``START``
+  (:data:`KEY_START`) holds it: every joint there (MuJoCo's default key
+  ``qpos`` is ``qpos0``) and every servo's set point on it, the grip's and the
+  vise's inside what they hold by the squeeze of
+  :data:`lama.sim.physics.constants.GRIP_FORCE` and ``CLAMP_FORCE``, as the
+  physical backend squeezes them.  ``mj_resetDataKeyframe(model, data,
+  model.key("START").id)`` (or the viewer's key 0) starts the cell with the
+  pin held and the block clamped (tests/sim/test_mjcf_keyframe.py measures
+  that they stay put).  Without the key MuJoCo's ``ctrl`` is 0, which drives
+  every servo to 0: the hand flies to the table's centre and the fingers open
+  wide enough to drop what they hold.
+
 Names (the backend finds everything by them): bodies ``HAND:CARRIAGE``,
 ``HAND``, ``HAND:FINGER-1``, ``HAND:FINGER-2``, ``VISE``, ``VISE:FIXED-JAW``,
 ``VISE:MOVING-JAW`` and one per part (its name); geoms ``HAND:WRIST``,
@@ -69,12 +84,15 @@ from typing import Mapping
 
 import numpy as np
 
+from lama.constraints.start_state import extent_across
 from lama.errors import LamaModelError
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_y, rot_z
 from lama.geometry.parts import MATERIAL_DENSITY
 from lama.spatial.world import World
+from lama.sim.physics.constants import CLAMP_FORCE, GRIP_FORCE
 from lama.sim.protocol import axis_limits, default_start  # re-exported: shared by the backends
+from lama.sim.start import commanded_start
 from lama.tolerances import LENGTH_EPS
 
 # --- the solver and contact settings (../shared/PHYSICS.md; new tolerances) -----------------
@@ -198,6 +216,8 @@ GEOM_TABLE = "TABLE"
 SITE_ORIGIN = "HAND:ORIGIN"
 SENSOR_FORCE = "WRIST-FORCE"
 SENSOR_TORQUE = "WRIST-TORQUE"
+#: The keyframe of the start state.
+KEY_START = "START"
 
 
 def piece_name(owner: str, k: int) -> str:
@@ -269,10 +289,45 @@ def _grip_geom(el: ET.Element) -> None:
     el.set("condim", str(GRIP_CONDIM))
 
 
+def start_axes(world: World) -> dict[str, float]:
+    """The cell's own start, every axis: the MANIPULATOR's START
+    (:func:`lama.sim.start.commanded_start`), with the grip G opened just enough
+    to clear what the hand holds there (HELD-BY HAND) and the vise's VG just
+    enough to clear what it clamps (CLAMPED-BY VISE): the fingers (jaws) close
+    symmetrically, so the opening is twice the farther of the held parts' faces
+    across them, measured where the pads face them
+    (:func:`lama.constraints.start_state.extent_across`).
+    :func:`lama.constraints.start_state.check_start_state` has already found it
+    within the ACCURACY of what the cell says; the model must not start a pad
+    inside a part (MuJoCo would throw it out)."""
+    q = commanded_start(world)
+    held = [n for n, p in world.parts.items() if p.holder == "HAND"]
+    if held:
+        _fx, fy, fz = world.manipulator.finger
+        hand = Frame(rot_z(q["R"]), (q["X"], q["Y"], q["Z"]))
+        ext = extent_across(world, held, hand, (-fy / 2.0, fy / 2.0), (0.0, fz))
+        if ext is not None:
+            q["G"] = min(2.0 * max(-ext[0], ext[1]), world.manipulator.max_opening)
+    clamped = [n for n, p in world.parts.items() if p.holder == "VISE"]
+    v = world.vise
+    if clamped and v is not None and "VISE" in world.fixtures:
+        frame = world.fixtures["VISE"].pose @ v.grip_frame() @ Frame(rot_z(math.pi / 2.0), (0.0, 0.0, 0.0))
+        ext = extent_across(world, clamped, frame, (-v.jaw_length / 2.0, v.jaw_length / 2.0),
+                            (-v.jaw_height / 2.0, v.jaw_height / 2.0))
+        if ext is not None:
+            q["VG"] = min(2.0 * max(-ext[0], ext[1]), v.max_opening)
+    return q
+
+
 def model_xml(world: World, start: Mapping[str, float] | None = None) -> str:
-    """The MJCF of ``world`` with the axes at ``start`` (default :func:`default_start`)."""
+    """The MJCF of ``world`` with the axes at ``start``: :func:`default_start`
+    overridden by the axes ``start`` names; None: the cell's own start
+    (:func:`start_axes`).  The keyframe :data:`KEY_START` holds the start
+    (module docstring)."""
     q = default_start(world)
-    for k, v in dict(start or {}).items():
+    if start is None:
+        start = start_axes(world)
+    for k, v in dict(start).items():
         key = "R" if k == "RZ" else k
         if key not in q:
             raise LamaModelError(f"expected a start position of an axis ({' '.join(q)}), found {k}")
@@ -342,8 +397,26 @@ def model_xml(world: World, start: Mapping[str, float] | None = None) -> str:
         if has_vise:
             ET.SubElement(equality, "weld", name=clamp_weld(name), body1=name, body2=BODY_VISE, active="false",
                           solref=_v(WELD_SOLREF), solimp=_v(WELD_SOLIMP))
+    _key_start(world, q, root, actuator, has_vise)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode")
+
+
+def _key_start(world: World, q, root: ET.Element, actuator: ET.Element, has_vise: bool) -> None:
+    """The keyframe :data:`KEY_START`: the joints at ``qpos0`` (the start the
+    model is built at) and every servo's set point there, in the actuators'
+    order.  The grip (the vise) squeezes what it holds (clamps) with
+    GRIP_FORCE (CLAMP_FORCE): its set point lies inside the opening by the
+    squeeze over its stiffness, as the physical backend sets it.  A servo on
+    G1 (VG1) drives half the opening."""
+    held = any(p.holder == "HAND" for p in world.parts.values())
+    clamped = has_vise and any(p.holder == "VISE" for p in world.parts.values())
+    target = {a: q[a] for a in ("X", "Y", "Z", "R", "VRY")}
+    target["G"] = (q["G"] - (GRIP_FORCE / GRIP_KP if held else 0.0)) / 2.0
+    target["VG"] = (q["VG"] - (CLAMP_FORCE / VG_KP if clamped else 0.0)) / 2.0
+    ctrl = [target[el.get("name")] for el in actuator]
+    keyframe = ET.SubElement(root, "keyframe")
+    ET.SubElement(keyframe, "key", name=KEY_START, time="0", ctrl=_v(ctrl))
 
 
 def _servo(actuator: ET.Element, name: str, joint: str, kp: float, limit: float) -> None:
@@ -446,6 +519,7 @@ __all__ = [
     "GRIP_SOLIMP",
     "IMPRATIO",
     "INTEGRATOR",
+    "KEY_START",
     "PART_FRICTION",
     "SOLVER_ITERATIONS",
     "TIMESTEP",
@@ -454,4 +528,5 @@ __all__ = [
     "model_xml",
     "owner_of",
     "piece_name",
+    "start_axes",
 ]
