@@ -118,3 +118,41 @@ def raw_checker_for(scene) -> RawChecker:
 
 def as_tuples(path):
     return [w.as_tuple() for w in path.waypoints]
+
+
+def slides(checker: RawChecker, waypoints, step: float = 0.01 * INCH, tol: float = 0.001 * INCH):
+    """Where the carried parts slide along a solid: every stretch between two
+    consecutive poses ``step`` apart along the straight segments between
+    ``waypoints`` at both of which a carried part is within ``tol`` of the same
+    solid (raw coal distances).  A part that leaves or meets a face along its
+    normal is within ``tol`` of it over at most ``tol`` of travel (less than a
+    step); one dragged along the face stays within it.  Returns ``{solid:
+    travel}`` (metres), empty when nothing slides."""
+    req = coal.DistanceRequest()
+    out: dict[str, float] = {}
+    prev: set[str] = set()
+    first = True
+    for a, b in zip(waypoints, waypoints[1:]):
+        a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+        n = max(1, math.ceil(np.linalg.norm(b[:3] - a[:3]) / step))
+        for i in range(0 if first else 1, n + 1):
+            pose = a + (b - a) * (i / n)
+            rot, t = rot_z(pose[3]), pose[:3]
+            near: set[str] = set()
+            for (name, poly), shape in zip(checker.moving, checker.shapes):
+                if name == "HAND":
+                    continue
+                w = poly.vertices @ rot.T + t
+                lo, hi = w.min(axis=0) - tol, w.max(axis=0) + tol
+                for j in np.flatnonzero(np.all((np.minimum(hi, checker.ohi) - np.maximum(lo, checker.olo)) > 0, axis=1)):
+                    oname, oshape = checker.obstacles[j][:2]
+                    if oname in near:
+                        continue
+                    res = coal.DistanceResult()
+                    if coal.distance(shape, coal.Transform3s(rot, t), oshape, coal.Transform3s(), req, res) <= tol:
+                        near.add(oname)
+            for s in near & prev:
+                out[s] = out.get(s, 0.0) + float(np.linalg.norm(b[:3] - a[:3])) / n
+            prev = near
+        first = False
+    return out

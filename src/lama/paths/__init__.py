@@ -16,9 +16,12 @@ One module per step (STYLE: a pipeline stage a module):
 - :mod:`~lama.paths.approach` -- the contacts the manipulator's accuracy makes
   unavoidable near the target, with their ranges (IV.7.2, V.2.2).
 - :mod:`~lama.paths.grip` -- :class:`Grip` and a stand-in grip from above.
+- :mod:`~lama.paths.depart` -- the transfer's lift and set-down (IV.1): what a
+  part rests on or touches, the direction that leaves it all, the lift height.
 - :mod:`~lama.paths.pick` -- pick and place (IV.1.3): the grasp chosen
-  (:mod:`lama.grasp`), the hand's approach to it and the part's transfer,
-  backtracking to the next grasp set when a leg cannot be planned.
+  (:mod:`lama.grasp`), the hand's approach to it and the part's transfer --
+  lifted off its supports, carried clear, set down (the vise opening first for
+  a clamped part) -- backtracking to the next grasp set when a leg cannot be planned.
 - :mod:`~lama.paths.report` -- :func:`path_report` for ``lama path``.
 - :mod:`~lama.paths.kernel` -- the broad phase the checks share (their coal
   shapes come from :mod:`lama.spatial.coal_adapter`).
@@ -27,7 +30,16 @@ One module per step (STYLE: a pipeline stage a module):
 """
 
 from lama.paths.approach import ApproachContacts, ContactRange, approach_contacts
-from lama.paths.errors import EndpointInCollision, NoPathFound, OutOfReach, PathPlanningError, RiseAboveFailed
+from lama.paths.depart import Departure, Support, departure_direction, lift_height, plan_departure, supports
+from lama.paths.errors import (
+    ClampedInVise,
+    EndpointInCollision,
+    NoDeparture,
+    NoPathFound,
+    OutOfReach,
+    PathPlanningError,
+    RiseAboveFailed,
+)
 from lama.paths.grip import Grip, NoGrip, simple_top_grip
 from lama.paths.path import HandPose, Path, Reach
 from lama.paths.pick import (
@@ -35,9 +47,12 @@ from lama.paths.pick import (
     PartPoseInCollision,
     PickAndPlace,
     Rejected,
+    TransferPlan,
     grip_of,
     hand_start,
+    opened_vise,
     plan_approach,
+    plan_carry,
     plan_pick_and_place,
     plan_transfer,
 )
@@ -62,12 +77,15 @@ from lama.paths.segment import (
 __all__ = [
     "HAND",
     "ApproachContacts",
+    "ClampedInVise",
     "Collision",
     "ContactRange",
+    "Departure",
     "EndpointInCollision",
     "Grip",
     "HandPose",
     "Leg",
+    "NoDeparture",
     "NoGrip",
     "NoPathFound",
     "NoPickAndPlace",
@@ -86,16 +104,23 @@ __all__ = [
     "RiseAboveFailed",
     "SamplingQuery",
     "SegmentCheck",
+    "Support",
+    "TransferPlan",
     "approach_contacts",
     "check_path",
     "check_path_in",
     "check_pose",
     "check_segment",
     "clearance_height",
+    "departure_direction",
     "grip_of",
     "hand_start",
+    "lift_height",
+    "opened_vise",
     "path_report",
     "plan_approach",
+    "plan_carry",
+    "plan_departure",
     "plan_path",
     "plan_pick_and_place",
     "plan_transfer",
@@ -107,5 +132,6 @@ __all__ = [
     "segment_blocker",
     "segment_is_clear",
     "shortcut",
+    "supports",
     "simple_top_grip",
 ]
