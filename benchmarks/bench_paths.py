@@ -22,7 +22,15 @@ samples instead of sweeping needs for the same guarantee.
    bore; five seeds each; time in units of the baseline's check of the
    straight segment, motion checks spent, how many seeds solved.
 
-Seeded; about two minutes.
+3. Pick and place (IV.1.3): grasp choice, approach and transfer.
+4. The transfer's lift and set-down (IV.1, lama.paths.depart): on each case
+   the transfer as planned now -- lifted off its supports, carried clear, set
+   down (``plan_carry``) -- and as it was planned before, one leg straight from
+   the grasp to the goal (``plan_leg``), both timed in this process; the ratio
+   new / old, each in units of the baseline's check of the straight transfer,
+   and the travel of both.
+
+Seeded; about two minutes.  ``--lift`` runs section 4 alone.
 """
 
 from __future__ import annotations
@@ -239,5 +247,65 @@ def pick_rows() -> None:
               f"[{pick.approach.method}], transfer {t_tr * 1e3:.1f} ms [{pick.transfer.method}])")
 
 
+def lift_rows() -> None:
+    """The cost of lifting and setting down: the transfer with its lift and
+    set-down against the one-leg transfer it replaced, in the same process."""
+    from lama.grasp import Operation, choose, legal_grasps
+    from lama.paths.pick import grip_of, plan_carry, plan_leg
+
+    print("\n4. the transfer's lift and set-down (IV.1): time per transfer, with them (new) and the old")
+    print("   one-leg transfer from the grasp to the goal (old), the ratio, and each in baseline checks")
+    data = FilePath(__file__).resolve().parents[1] / "tests" / "data" / "paths"
+
+    def cell(path):
+        model = load(path)
+        return build_world(model.cell, dict(model.parts))[0]
+
+    piston_cell = cell(example_path("piston", "cell.lama"))
+    rod = piston_cell.parts["ROD"].pose
+    cases = [
+        ("box", "box across the table", cell(data / "box-on-table.lama"), "BOX",
+         Frame.translation_only((4.5 * INCH, 3.0 * INCH, 0.5 * INCH)), False),
+        ("platform", "pin off a platform", cell(data / "pin-on-platform.lama"), "PIN",
+         Frame.from_offset_angles((3.0 * INCH, 2.0 * INCH, 0.15 * INCH), (0.0, math.pi / 2, 0.0)), False),
+        ("corner", "box out of a corner", cell(data / "box-in-corner.lama"), "BOX",
+         Frame.translation_only((-2.0 * INCH, 2.0 * INCH, 0.3 * INCH)), False),
+        ("piston", "pin across the table", piston_cell, "PISTON-PIN",
+         Frame.from_offset_angles((3.0 * INCH, 3.0 * INCH, 0.0805 * INCH), (0.0, math.pi / 2, 0.0)), False),
+        ("piston", "rod over the vise", piston_cell, "ROD",
+         Frame(rod.rotation, rod.translation + [-8 * INCH, -3 * INCH, 0.0]), False),
+        ("vise", "block out of the vise", cell(data / "clamped.lama"), "BLOCK",
+         Frame.translation_only((4.5 * INCH, 3.0 * INCH, 0.5 * INCH)), True),
+    ]
+    ratios = []
+    for cell_name, label, world, part, goal_pose, open_vise in cases:
+        op = Operation(part, (goal_pose,))
+        choice = choose(legal_grasps(world, op), world)
+        grip = grip_of(choice)
+        grasp = HandPose.of(choice.initial_hand_frame)
+        goal = grip.goal_pose(goal_pose)
+        before = opened_vise_world(world) if open_vise else world
+        held = before.attach(part, HAND)
+        t_new, new = timed(lambda: plan_carry(world, part, grip, goal_pose, start=grasp, open_vise=open_vise), 3)
+        t_old, old = timed(lambda: plan_leg(held, grasp, goal, grip.opening), 3)
+        unit = timed(lambda: Discretised(new.scene).collides(grasp, goal))[0]
+        ratios.append(t_new / t_old)
+        print(f"  {cell_name:8s} {label:22s} new {t_new * 1e3:7.1f} ms ({t_new / unit:5.2f} baseline checks, "
+              f"{len(new.planned.path)} waypoints, {new.planned.path.length() / INCH:.3g} in)  "
+              f"old {t_old * 1e3:7.1f} ms ({t_old / unit:5.2f}, {len(old.planned.path)} waypoints, "
+              f"{old.planned.path.length() / INCH:.3g} in)  new/old x{t_new / t_old:5.2f}")
+    print(f"  new/old: median x{float(np.median(ratios)):.2f}, min x{min(ratios):.2f}, max x{max(ratios):.2f}")
+
+
+def opened_vise_world(world):
+    from lama.paths.pick import opened_vise
+
+    return opened_vise(world)
+
+
 if __name__ == "__main__":
-    main()
+    if "--lift" in sys.argv[1:]:
+        lift_rows()
+    else:
+        main()
+        lift_rows()
