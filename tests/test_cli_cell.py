@@ -103,6 +103,8 @@ def test_mjcf_writes_a_model_mujoco_loads(tmp_path):
     model = mujoco.MjModel.from_xml_path(str(out))
     names = {model.body(i).name for i in range(model.nbody)}
     assert any("ROD" in n for n in names) and any("PISTON" in n for n in names)
+    # the start state as a keyframe (tests/sim/test_mjcf_keyframe.py steps it)
+    assert model.key("START").id == 0 and "keyframe START (the start state): the hand at (0 0 6) in" in r.stdout
 
 
 def test_grasp_prints_every_grasp_set_and_the_choice():
@@ -112,3 +114,57 @@ def test_grasp_prints_every_grasp_set_and_the_choice():
     assert doc["chosen"] and doc["grasp_sets"]
     r = lama("grasp", "examples/piston/cell.lama", "--part", "ROD")
     assert r.returncode == 0 and "grasps of ROD" in r.stdout
+
+
+def test_check_prints_the_vise_where_it_stands(tmp_path):
+    """`(VISE (AT 100 0))` is printed at (100 0 0), not at the table's origin (its
+    part keeps the table's frame), in the file's unit, with its jaws' opening."""
+    for unit, table, at, said in (("INCH", 240, "100 0", "(100 0 0) in"), ("MM", 600, "100 -50", "(100 -50 0) mm")):
+        f = tmp_path / f"vise-{unit}.lama"
+        f.write_text(f"(UNITS {unit})\n(TABLE (X {table}) (Y {table}))\n(VISE (AT {at}) (OPENING 1))\n")
+        r = lama("check", str(f))
+        assert r.returncode == 0, r.stderr
+        line = next(t for t in r.stdout.splitlines() if t.strip().startswith("VISE"))
+        assert f"at {said}" in line and f"jaws open 1 {said.split()[-1]}" in line, line
+        doc = json.loads(lama("check", str(f), "--json").stdout)
+        vise = doc["cell"]["fixtures"]["VISE"]
+        x, y = (float(v) for v in at.split())
+        assert vise["offset"] == pytest.approx([x, y, 0.0]) and vise["opening"] == pytest.approx(1.0)
+        (lo, hi) = vise["bounds"]
+        assert (lo[0] + hi[0]) / 2 == pytest.approx(x) and (lo[1] + hi[1]) / 2 == pytest.approx(y)
+
+
+NO_ROOM = """(UNITS INCH)
+(OBJECT (TYPE RECT) (X 1) (Y 1) (Z 1) (NAME P-BODY))
+(PART P P-BODY)
+(TABLE (X 4) (Y 4))
+(OBSTACLE SLAB (TYPE RECT) (X 4) (Y 4) (Z 0.5) (AT 0 0 0.25))
+(PLACE P SUCH-THAT (AGAINST [P BOTTOM] [TABLE TOP]) (NEAR 0 0))
+"""
+
+
+def test_check_json_prints_the_failure_when_it_exits_1(tmp_path):
+    f = tmp_path / "no-room.lama"
+    f.write_text(NO_ROOM)
+    r = lama("check", str(f), "--json")
+    assert r.returncode == 1 and r.stderr.startswith("lama: no room for P")
+    doc = json.loads(r.stdout)
+    assert doc["ok"] is False and doc["parts"][0]["name"] == "P" and "cell" not in doc
+    error = doc["error"]
+    assert error["kind"] == "NoPlacement" and error["message"].startswith("no room for P on TABLE")
+    assert error["location"] == f"{f}:6:1" and error["part"] == "P" and error["obstacles"] == ["SLAB"]
+    # without --json the report stays off standard output
+    r = lama("check", str(f))
+    assert r.returncode == 1 and r.stdout == "" and "no room for P" in r.stderr
+    # a check that succeeds says so
+    assert json.loads(lama("check", "examples/piston/cell.lama", "--json").stdout)["ok"] is True
+
+
+def test_a_job_that_fails_answers_json_with_the_failure(tmp_path):
+    """Every --json subcommand that exits 1 on an error prints one JSON document."""
+    f = tmp_path / "no-room.lama"
+    f.write_text(NO_ROOM)
+    r = lama("query", str(f), "(AGAINST [P BOTTOM] [TABLE TOP])", "--json")
+    assert r.returncode == 1
+    doc = json.loads(r.stdout)
+    assert doc["ok"] is False and doc["command"] == "query" and doc["error"]["kind"] == "NoPlacement"

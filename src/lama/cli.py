@@ -46,18 +46,50 @@ def cmd_check(args) -> int:
     for f in args.files:
         _readable(f)
     docs = []
+    failed = None
     for f in args.files:
         model = load(f)
         doc = model_summary(model, f)
         if model.cell is not None:
             from lama.constraints.placement import build_world
 
-            world, reports = build_world(model.cell, dict(model.parts))
+            try:
+                world, reports = build_world(model.cell, dict(model.parts))
+            except LamaUserError:
+                raise
+            except LamaError as e:  # the cell was read but cannot be built (no room, ...): exit 1
+                if not getattr(args, "json", False):
+                    raise
+                doc["ok"] = False
+                doc["error"] = error_document(e)
+                docs.append(doc)
+                failed = e
+                break
             doc["cell"] = cell_summary(world, reports, model.unit)
+        doc["ok"] = True
         docs.append(doc)
-    document = docs[0] if len(docs) == 1 else {"files": docs}
+    document = docs[0] if len(docs) == 1 else {"ok": failed is None, "files": docs}
+    if failed is not None:
+        _emit(args, document, "")
+        sys.stderr.write(f"lama: {failed}\n")
+        return EXIT_FAILED
     _emit(args, document, "\n".join(format_summary(d) for d in docs))
     return EXIT_OK
+
+
+def error_document(e: LamaError) -> dict:
+    """A failure as JSON: its kind, message, where (``file:line:column``, when
+    known) and the evidence it carries (the part, support and obstacles of a
+    placement that found no room, ...)."""
+    doc = {"kind": type(e).__name__, "message": getattr(e, "message", None) or str(e)}
+    span = getattr(e, "span", None)
+    if span is not None:
+        doc["location"] = str(span)
+    for key in ("part", "support", "obstacles"):
+        value = getattr(e, key, None)
+        if isinstance(value, (str, int, float)) or (isinstance(value, tuple) and all(isinstance(v, str) for v in value)):
+            doc[key] = list(value) if isinstance(value, tuple) else value
+    return doc
 
 
 def load_world(path: str):
@@ -306,19 +338,31 @@ def cmd_path(args) -> int:
 
 def cmd_mjcf(args) -> int:
     """Write the cell's physical model, to open in MuJoCo's own viewer."""
-    from lama.sim.mjcf import model_xml
+    from lama.sim.mjcf import KEY_START, model_xml, start_axes
+    from lama.units import UNIT_ABBREVIATION, length_from_si
 
     _writable(args.output)
-    _, world, _ = load_world(args.cell)
-    xml = model_xml(world)
+    model, world, _ = load_world(args.cell)
+    q = start_axes(world)
+    xml = model_xml(world, q)
     try:
         Path(args.output).write_text(xml)
     except OSError as e:
         from lama.errors import LamaUserError
 
         raise LamaUserError(f"expected a writable output file, found {args.output}: {e}") from None
-    doc = {"cell": str(args.cell), "output": str(args.output), "bytes": len(xml)}
-    _emit(args, doc, f"wrote {args.output}: the MuJoCo model of {args.cell} ({len(xml)} bytes)")
+    unit, u = model.unit, UNIT_ABBREVIATION[model.unit]
+    axes = {a: (v if a in ("R", "VRY") else length_from_si(v, unit)) for a, v in q.items()}
+    held = [n for n, p in world.parts.items() if p.holder == "HAND"]
+    clamped = [n for n, p in world.parts.items() if p.holder == "VISE"]
+    doc = {"cell": str(args.cell), "output": str(args.output), "bytes": len(xml), "unit": unit,
+           "keyframe": {"name": KEY_START, "axes": axes, "held": held, "clamped": clamped}}
+    text = (f"wrote {args.output}: the MuJoCo model of {args.cell} ({len(xml)} bytes)\n"
+            f"  keyframe {KEY_START} (the start state): the hand at ({' '.join(f'{axes[a]:.6g}' for a in 'XYZ')}) {u},"
+            f" R {axes['R']:.6g} rad, G {axes['G']:.6g} {u}" + (f", holding {', '.join(held)}" if held else ""))
+    if world.vise is not None:
+        text += f"; the vise's jaws {axes['VG']:.6g} {u} apart" + (f", clamping {', '.join(clamped)}" if clamped else "")
+    _emit(args, doc, text)
     return EXIT_OK
 
 
@@ -489,6 +533,8 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.write(e.render() + "\n")
         return EXIT_INPUT
     except LamaError as e:
+        if getattr(args, "json", False):  # a job that failed still answers with one JSON document
+            sys.stdout.write(json.dumps({"ok": False, "command": args.command, "error": error_document(e)}, indent=2) + "\n")
         sys.stderr.write(f"lama: {e}\n")
         return EXIT_FAILED
     except KeyboardInterrupt:
@@ -497,6 +543,9 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as e:  # an internal bug: say so plainly
         if os.environ.get("LAMA_DEBUG"):
             traceback.print_exc()
+        if getattr(args, "json", False):
+            error = {"kind": "internal", "message": f"{type(e).__name__}: {e}"}
+            sys.stdout.write(json.dumps({"ok": False, "command": args.command, "error": error}, indent=2) + "\n")
         sys.stderr.write(f"lama: internal error ({type(e).__name__}: {e}); set LAMA_DEBUG=1 for the traceback\n")
         return EXIT_FAILED
 

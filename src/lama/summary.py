@@ -69,15 +69,25 @@ def model_summary(model: Model, file: str) -> dict:
 
 
 def cell_summary(world, reports: dict, unit: str) -> dict:
-    """Every solid of the world at its resolved pose, in the file's unit."""
+    """Every solid of the world at its resolved pose, in the file's unit.
+
+    A solid's ``offset`` is where its frame is; the VISE's part keeps the
+    table's frame (its objects stand at the vise's AT, :class:`lama.spatial.world.Vise`),
+    so its offset is where the vise stands: its AT on the table, moved by the
+    fixture's pose, with its jaws' ``opening``."""
     out = {"manipulator": world.manipulator.name, "parts": {}, "fixtures": {}}
     for group, items in (("fixtures", world.fixtures), ("parts", world.parts)):
         for name, placed in items.items():
+            at = placed.pose.translation
+            if group == "fixtures" and name == "VISE" and world.vise is not None:
+                at = placed.pose.apply([[world.vise.at[0], world.vise.at[1], 0.0]])[0]
             entry = {
-                "offset": [length_from_si(x, unit) for x in placed.pose.translation],
+                "offset": [length_from_si(x, unit) for x in at],
                 "angles_deg": [math.degrees(a) for a in placed.pose.angles()],
                 "bounds": [[length_from_si(x, unit) for x in row] for row in placed.part.bounds(placed.pose)],
             }
+            if group == "fixtures" and name == "VISE" and world.vise is not None:
+                entry["opening"] = length_from_si(world.vise.gap, unit)
             if group == "parts":
                 entry["uncertainty"] = {
                     "position": length_from_si(placed.uncertainty.position, unit),
@@ -135,5 +145,7 @@ def format_summary(summary: dict) -> str:
                 off = " ".join(_fmt(x) for x in e["offset"])
                 ang = " ".join(_fmt(x) for x in e["angles_deg"])
                 how = " (solved by FINDSPACE)" if e.get("solved") else ""
+                if "opening" in e:
+                    how += f", jaws open {_fmt(e['opening'])} {u}"
                 lines.append(f"    {name:<12} at ({off}) {u}, angles ({ang}) deg{how}")
     return "\n".join(lines)
