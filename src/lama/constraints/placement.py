@@ -332,6 +332,13 @@ class _Term:
             return any(flags)
         return _has_inner_kind(self.relation)
 
+    @property
+    def reasons(self) -> tuple[str, ...]:
+        if self.role != "range":
+            return ()
+        return tuple(dict.fromkeys(getattr(r, "reason", "") for r in self.ranges.ranges
+                                   if getattr(r, "inner", False) and getattr(r, "reason", "")))
+
 
 def _has_inner_kind(rel: Relation) -> bool:
     if rel.kind in _INNER_KINDS:
@@ -603,6 +610,8 @@ def _term_report(t: _Term, unit: str) -> dict:
     used = {"range": "range", "order": "exact order bounds", "contact": "touching", "checked": "checked on the pose"}[t.role]
     out = {"relation": relation_text(t.relation, unit), "used_as": "support and range" if t.support else used,
            "inner_approximation": t.inner}
+    if t.reasons:
+        out["inner_because"] = list(t.reasons)
     if t.note:
         out["note"] = t.note
     return out
