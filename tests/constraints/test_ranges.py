@@ -25,6 +25,7 @@ CELL = """(OBJECT (TYPE RECT) (X 1) (Y 2) (Z 0.5) (NAME B-BODY)) (PART BOX B-BOD
 (TABLE (X 24) (Y 24))
 (OBSTACLE WALL (TYPE RECT) (X 1) (Y 6) (Z 2) (AT 3 0 1))
 (OBSTACLE WEDGE (TYPE RECT) (X 1) (Y 6) (Z 2) (AT -4 0 1.12) (ANGLES 0 (DEGREES 30) 0))
+(OBSTACLE POLE (TYPE CYL) (RADIUS 0.3) (LENGTH 2) (AT 0 -8 1))
 (PLACE BOX (AT 0 0 0.25))
 (PLACE ROLLER (AT 0 8 1.2) (ANGLES 0 PI/2 0))
 """
@@ -61,6 +62,23 @@ CASES = [
     ("BOX", "(BETWEEN [BOX] [WALL] [WEDGE])"),
     ("BOX", "(AND (LEFT-OF [BOX] [WALL]) (OVERLAPS [BOX TOP] [TABLE TOP]))"),
     ("BOX", "(ALMOST (AGAINST [BOX BOTTOM] [TABLE TOP]) 0.01)"),
+    # Every relation the repertoire has compiles (issue 11): a second AGAINST,
+    # CONTACT, NOT of each kind, ALIGNED of cylinders, the motion relations.
+    ("BOX", "(AND (AGAINST [BOX BOTTOM] [TABLE TOP]) (AGAINST [BOX BACK] [WALL FRONT]))"),
+    ("BOX", "(CONTACT [BOX] [WALL])"),
+    ("BOX", "(AND (AGAINST [BOX BOTTOM] [TABLE TOP]) (CONTACT [BOX] [WALL]))"),
+    ("BOX", "(NOT (AGAINST [BOX BOTTOM] [TABLE TOP]))"),
+    ("BOX", "(NOT (ALMOST (AGAINST [BOX BOTTOM] [TABLE TOP]) 0.01))"),
+    ("BOX", "(NOT (ALIGNED&CENTERED [BOX BOTTOM] [WALL TOP]))"),
+    ("BOX", "(NOT (OVERLAPS [BOX TOP] [WALL TOP]))"),
+    ("BOX", "(NOT (CONTACT [BOX] [WALL]))"),
+    ("BOX", "(NOT (BETWEEN [BOX] [WALL] [WEDGE]))"),
+    ("BOX", "(NOT (OR (AGAINST [BOX BOTTOM] [TABLE TOP]) (LEFT-OF [BOX] [WALL])))"),
+    ("ROLLER", "(ALIGNED+ [ROLLER] [POLE])"),
+    ("ROLLER", "(ALIGNED- [ROLLER SIDE] [POLE SIDE])"),
+    ("BOX", "(FREE-TO-MOVE [BOX] Z 1)"),
+    ("BOX", "(FREE-TO-ROTATE [BOX] Z)"),
+    ("BOX", "(AND (FREE-TO-MOVE [BOX] X) (LEFT-OF [BOX] [WALL]))"),
 ]
 
 
@@ -79,16 +97,17 @@ def test_every_pose_drawn_from_the_range_satisfies_the_relation(world, obj, text
 
 def test_box_in_a_corner_is_a_line_along_the_wall(world):
     r = compile_relation(rel("(AND (AGAINST [BOX BOTTOM] [TABLE TOP]) (AGAINST [BOX RIGHT] [WALL LEFT]))"), world, "BOX")
-    (only,) = r.ranges
-    (theta,) = list(only.angles)
-    assert theta.width == 0  # the orientation is pinned
-    (box,) = only.positions.boxes
-    widths = sorted(box.widths)
-    assert widths[0] == 0 and widths[1] == 0 and widths[2] > 0  # a segment
-    # The box's centre x is the wall's left face minus half the box: 2.5 - 0.5 in.
-    pose = only.sample(np.random.default_rng(0))
-    assert pose.translation[0] == pytest.approx(2.0 * INCH, abs=1e-12)
-    assert pose.translation[2] == pytest.approx(0.25 * INCH, abs=1e-12)
+    assert r.ranges  # the table's bands of turns that hold the wall's one turn
+    for only in r.ranges:
+        (theta,) = list(only.angles)
+        assert theta.width == 0  # the orientation is pinned
+        (box,) = only.positions.boxes
+        widths = sorted(box.widths)
+        assert widths[0] == 0 and widths[1] == 0 and widths[2] > 0  # a segment
+        # The box's centre x is the wall's left face minus half the box: 2.5 - 0.5 in.
+        pose = only.sample(np.random.default_rng(0))
+        assert pose.translation[0] == pytest.approx(2.0 * INCH, abs=1e-12)
+        assert pose.translation[2] == pytest.approx(0.25 * INCH, abs=1e-12)
 
 
 def test_cylinder_against_two_non_perpendicular_faces_is_a_line(world):
@@ -138,9 +157,9 @@ def test_fits_in_ranges_are_sound_on_the_piston():
 
 def test_relations_that_are_not_ranges_say_so(world):
     with pytest.raises(LamaModelError, match="lama query"):
-        compile_relation(rel("(CONTACT [BOX] [WALL])"), world, "BOX")
-    with pytest.raises(LamaModelError, match="NOT"):
-        compile_relation(rel("(NOT (AGAINST [BOX BOTTOM] [TABLE TOP]))"), world, "BOX")
+        compile_relation(rel("(NOT (FACING+ [BOX TOP] UP))"), world, "BOX")
+    with pytest.raises(LamaModelError, match="lama query"):
+        compile_relation(rel("(FREE-TO-ROTATE [BOX] [WALL LEFT])"), world, "BOX")
 
 
 def test_incompatible_relations_give_an_empty_range(world):

@@ -157,6 +157,11 @@ class _Geom:
         return self.resolved.part
 
 
+def geom_of(world: World, ref: Ref) -> _Geom:
+    """What ``ref`` names in ``world``, with its part's pose."""
+    return _geom(world, ref)
+
+
 def _geom(world: World, ref: Ref) -> _Geom:
     try:
         resolved, pose = world.resolve(ref.path)
@@ -229,7 +234,7 @@ def face_shape_2d(face: Face, plane: Frame):
     return ("poly", inv.apply(face.frame.apply(local))[:, :2])
 
 
-def _hull_2d(pts: np.ndarray) -> np.ndarray:
+def hull_2d(pts: np.ndarray) -> np.ndarray:
     """Convex hull, counter-clockwise (monotone chain)."""
     p = np.unique(np.round(np.asarray(pts, dtype=float), 15), axis=0)
     if len(p) < 3:
@@ -287,9 +292,9 @@ def shapes_signed_distance(a, b) -> float:
         return float(np.linalg.norm(a[1] - b[1])) - a[2] - b[2]
     if a[0] == "disc" or b[0] == "disc":
         disc, poly = (a, b) if a[0] == "disc" else (b, a)
-        return point_polygon_signed_distance(disc[1], _hull_2d(poly[1])) - disc[2]
+        return point_polygon_signed_distance(disc[1], hull_2d(poly[1])) - disc[2]
     diff = (a[1][:, None, :] - b[1][None, :, :]).reshape(-1, 2)
-    return point_polygon_signed_distance(np.zeros(2), _hull_2d(diff))
+    return point_polygon_signed_distance(np.zeros(2), hull_2d(diff))
 
 
 def face_overlap_distance(mine: Face, theirs: Face) -> float:
