@@ -136,3 +136,10 @@ def test_messages_speak_the_cells_unit():
 def test_the_bundled_starts_agree(path):
     model = loads((ROOT / path).read_text(), str(ROOT / path))
     build_world(model.cell, dict(model.parts))
+
+
+def test_an_opening_left_out_is_the_full_one():
+    e = refused(changed(" (G 0.2)", ""))
+    assert "G at the MANIPULATOR's START (none given: fully open)" in e.message and e.message.endswith("found 1.5 in")
+    e = refused(changed(" (OPENING 1.0)", ""))
+    assert "the VISE's OPENING (none given: its MAX-OPENING)" in e.message and e.message.endswith("found 2 in")

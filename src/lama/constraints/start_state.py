@@ -51,7 +51,7 @@ from lama.geometry.frame import Frame, rot_z
 from lama.spatial import coal_adapter
 from lama.spatial.intersection import Solid
 from lama.spatial.world import World
-from lama.tolerances import CYLINDER_SAGITTA, OVERLAP_EPS, START_WIDTH_SAGITTA
+from lama.tolerances import CYLINDER_SAGITTA, OVERLAP_EPS, PIECE_VOLUME_EPS, START_WIDTH_SAGITTA
 from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION
 
 
@@ -130,8 +130,10 @@ def _check_held(world: World, cell: CellSpec) -> None:
     _fx, fy, fz = world.manipulator.finger
     # The squeeze axis is the hand's x; the pads span y in +-fy/2 and z from the
     # fingertips (the hand's origin) up the fingers' length.
+    given = any(a == "G" for a, _ in world.manipulator.start)
     _check_fit(world, cell, specs, frame, (-fy / 2.0, fy / 2.0), (0.0, fz), g,
-               "HELD-BY HAND", "fingers' pads", "the grip opening G at the MANIPULATOR's START",
+               "HELD-BY HAND", "fingers' pads",
+               "the grip opening G at the MANIPULATOR's START" + ("" if given else " (none given: fully open)"),
                "the hand's axis between the fingers")
 
 
@@ -165,7 +167,8 @@ def _check_clamped(world: World, cell: CellSpec) -> None:
                 spec.span,
             )
     _check_fit(world, cell, specs, frame, (-half_l, half_l), (-half_h, half_h), g,
-               "CLAMPED-BY VISE", "jaws", "the VISE's OPENING", "the vise's centre between the jaws")
+               "CLAMPED-BY VISE", "jaws", "the VISE's OPENING" + ("" if v.opening is not None else " (none given: its MAX-OPENING)"),
+               "the vise's centre between the jaws")
 
 
 def _holder(world: World, spec: PlaceSpec) -> str | None:
@@ -199,7 +202,7 @@ def extent_across(world: World, names, frame: Frame, y: tuple[float, float],
                 poly = poly.clip(normal, offset, check_sliver=False)
                 if poly.is_empty:
                     break
-            if poly.is_empty or poly.volume() <= 0.0:
+            if poly.is_empty or poly.volume() <= PIECE_VOLUME_EPS:  # touching the pads' extent is not between them
                 continue
             xs = poly.vertices[:, 0]
             lo, hi = min(lo, float(xs.min())), max(hi, float(xs.max()))
