@@ -13,6 +13,8 @@ import math
 
 import pytest
 
+from lama.constraints.evaluate import evaluate
+from lama.constraints.relations import Ref, Relation
 from lama.llama import LlamaSyntaxError, read_program, run_program
 from lama.sim.protocol import ManipulatorBackend, Termination
 
@@ -120,6 +122,22 @@ def test_a_part_gripped_on_the_table_is_lifted_still_squeezed(make):
     assert lift.result.termination is Termination.POSITION
     assert lift.result.displacement("Z") == tol.near(0.2 * INCH, tol.position)
     assert b.forces().g == tol.near(5.0, tol.overshoot_grip + tol.grip_noise)  # still squeezing what it holds
+
+
+@every_backend
+def test_a_part_let_go_in_the_air_falls_back_onto_the_table(make):
+    # Gripped, lifted 0.2 in and let go: nothing holds it, so it falls back
+    # onto the table (docs/semantics.md 5), standing as it stood.
+    tol = make.promises
+    b, r = run(make, GRIP + "(CHANGE Z BY 0.2)\n(CHANGE G BY 0.3)", Z=0.5)
+    release = r.trace[-1]
+    assert release.result.termination is Termination.POSITION
+    block = b.world.parts["BLOCK"]
+    assert block.holder is None
+    assert block.pose.translation[2] == tol.near(0.4 * INCH, tol.contact)
+    verdict = evaluate(Relation("AGAINST", (Ref(("BLOCK", "BOTTOM")), Ref(("TABLE", "TOP")))), b.world,
+                       length_tol=tol.contact + RES)
+    assert verdict.holds, verdict
 
 
 @every_backend
@@ -319,6 +337,34 @@ def test_the_jaws_clamp_a_part_the_hand_holds_and_keep_it_when_the_hand_lets_go(
     assert jawed.holder == "VISE"
     assert jawed.pose.translation[2] == tol.near(1.52 * INCH, tol.contact)
     assert b.forces().vg == tol.near(10.0, tol.overshoot_grip + tol.grip_noise)
+
+
+@every_backend
+def test_the_clamped_part_turns_with_the_base_and_the_jaws_and_meets_neither(make):
+    # VRY turns the vise, base and jaws together, with JAWED clamped in it: no
+    # solid of the cell enters another.
+    tol = make.promises
+    b, r = run_in(make, HOLD_CELL, "(CHANGE VRY BY (DEGREES 30))")
+    (turn,) = r.trace
+    assert turn.result.termination is Termination.POSITION
+    assert turn.result.displacement("VRY") == tol.near(math.radians(30), tol.angle)
+    assert b.world.parts["JAWED"].holder == "VISE"
+    assert b.penetration.between("JAWED", "VISE") <= tol.inside + tol.contact
+
+
+@every_backend
+def test_a_jaw_stopping_on_a_part_puts_no_force_on_the_hand_moving_in_the_air(make):
+    # The jaws re-clamp JAWED while the hand rises with HELD in free air: the
+    # squeeze is VGFORCE's, the wrist reads nothing.
+    tol = make.promises
+    program = ("(SETQ EMERGENCY-STOP (NEWTON 30))\n(CHANGE VG BY 0.5)\n"
+               "(SIMULT (MOVE VG TO 0 WHILE (VGFORCE < (NEWTON 10))) (CHANGE Z BY 0.4))")
+    b, r = run_in(make, HOLD_CELL, program)
+    _open, both = r.trace
+    f = both.result.forces
+    assert both.result.termination is Termination.FORCE
+    assert f.vg == tol.tripped(10.0, tol.overshoot_grip)
+    assert max(abs(f.x), abs(f.y), abs(f.z)) <= tol.quiet
 
 
 # --- forces at a jam, and the reading after a motion ------------------------------------------

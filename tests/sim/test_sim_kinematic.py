@@ -46,7 +46,7 @@ def run(program, **start):
     return backend, run_program(read_program(PREAMBLE + program, "k.llama"), backend)
 
 
-def test_a_held_part_moves_with_the_hand_in_the_world_and_stays_where_it_is_released():
+def test_a_held_part_moves_with_the_hand_in_the_world_and_falls_to_the_table_where_it_is_released():
     program = """
     (CHANGE Z BY -2.7)
     (MOVE G TO 0 WHILE (GFORCE < GRIP-FORCE))
@@ -58,7 +58,8 @@ def test_a_held_part_moves_with_the_hand_in_the_world_and_stays_where_it_is_rele
     b, _ = run(program, Z=3)
     block = b.world.parts["BLOCK"]
     assert block.holder is None and b.held() == ()
-    np.testing.assert_allclose(block.pose.translation, [0.0, 0.5 * INCH, 1.4 * INCH], atol=1e-12)
+    # Let go 1 in up, it falls straight down onto the table (docs/semantics.md 5).
+    np.testing.assert_allclose(block.pose.translation, [0.0, 0.5 * INCH, 0.4 * INCH], atol=RES)
     assert world().parts["BLOCK"].pose.translation[2] == pytest.approx(0.4 * INCH)  # the cell itself is unchanged
     b, _ = run(program.rsplit("(CHANGE G", 1)[0], Z=3)
     assert b.held() == ("BLOCK",) and b.world.parts["BLOCK"].holder == "HAND"

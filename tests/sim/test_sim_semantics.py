@@ -262,3 +262,29 @@ def test_a_force_limit_on_a_held_axis_yields_past_it_while_r_turns(make):
     assert res.displacement("R") == tol.near(math.pi / 4, tol.angle)
     assert res.displacement("X") > 0.0  # pushed off the wall, to +x
     assert abs(res.forces.x) == tol.near(1.0, tol.comply + tol.comply_lag * tol.speed)
+
+
+# --- 7. after a push ------------------------------------------------------------------------------------
+
+
+@backends()
+def test_a_push_that_reached_its_force_goes_on_pushing_until_its_axis_moves(make):
+    # Down onto the block to 4 N with a WITH push: it goes on pushing, so a
+    # guarded retreat under 2 N ends at once, with no travel and the push's
+    # reading; a plain rise lets go, and the next guarded descent starts at rest.
+    tol = make.promises
+    program = ("(CHANGE Z BY -0.5 WITH (ZFORCE = (NEWTON 4)))\n"
+               "(CHANGE Z BY 0.3 WHILE (ZFORCE < (NEWTON 2)))\n"
+               "(CHANGE Z BY 0.1)\n"
+               "(CHANGE Z BY -0.3 WHILE (ZFORCE < (NEWTON 2)))")
+    b, r = run(make, program, Z=1, G=0)
+    push, retreat, rise, descend = r.trace
+    assert push.result.termination is Termination.FORCE
+    assert retreat.result.termination is Termination.FORCE
+    assert retreat.result.displacement("Z") == tol.near(0.0, tol.contact)
+    assert abs(retreat.result.forces.z) >= 2.0
+    assert abs(retreat.result.forces.z) == tol.near(4.0, 2 * tol.overshoot_guarded + tol.noise)
+    assert rise.result.termination is Termination.POSITION
+    assert descend.result.termination is Termination.FORCE
+    assert descend.result.displacement("Z") == tol.near(-0.1 * INCH, tol.contact + tol.compliance * 4.0)
+    assert abs(descend.result.forces.z) == tol.tripped(2.0, tol.overshoot_guarded)

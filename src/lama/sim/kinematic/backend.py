@@ -113,6 +113,8 @@ _VISE_AXES = ("VRY", "VG")
 #: fingers unless the grip moves), each finger while it does, the vise's jaws and
 #: what they clamp while VRY turns them, each jaw while VG moves it.
 H, F1, F2, V, J1, J2 = range(6)
+#: The group of a part let go, while it settles (:meth:`KinematicBackend._drop`).
+DROPPING = 6
 _HAND_GROUPS = (H, F1, F2)
 _VISE_GROUPS = (V, J1, J2)
 
@@ -174,6 +176,12 @@ class KinematicBackend(ManipulatorViews):
         #: the world, fixed to the vise as well; the hand letting go leaves them
         #: clamped (VISE), the vise letting go leaves them held.
         self._clamped_held: set[str] = set()
+        #: A push that reached its force (a WITH's `=`, `>` or `>=` on the driven
+        #: axis) goes on pushing where it stopped (docs/semantics.md 2, 7): axis ->
+        #: its reading, until the axis moves or complies or the contact is lost.
+        self._pushing: dict[str, float] = {}
+        #: Parts let go by the motion under way, to settle when it ends.
+        self._let_go: set[str] = set()
         self._forces = Forces(g=self._squeeze, vg=self._vise_squeeze)
         self._peak = dict.fromkeys(Forces.__slots__, 0.0)
         self._penetration: dict[tuple[str, str], float] = {}
@@ -282,8 +290,9 @@ class KinematicBackend(ManipulatorViews):
         }
 
     def _vise_pose(self) -> Frame:
-        """The jaws' displacement by VRY: a rotation about the table's y axis
-        through the vise's grip frame (the base stays on the table)."""
+        """The vise's displacement by VRY: a rotation about the table's y axis
+        through the vise's grip frame, of the base and the jaws together (as the
+        physical model's VRY body carries them, lama.sim.mjcf)."""
         vise = self._world.vise
         c = vise.grip_frame().translation
         return Frame.translation_only(c) @ Frame(rot_y(self._q["VRY"]), None, check=False) @ Frame.translation_only(-c)
@@ -293,7 +302,7 @@ class KinematicBackend(ManipulatorViews):
         vise = replace(world.vise, opening=self._q["VG"])
         part = vise.part()
         turn = self._vise_pose()
-        objects = tuple(o if o.name == "BASE" else replace(o, frame=turn @ o.frame) for o in part.objects)
+        objects = tuple(replace(o, frame=turn @ o.frame) for o in part.objects)
         fixtures = dict(world.fixtures)
         fixtures["VISE"] = Placed(replace(part, objects=objects), self._vise_error)
         return replace(world, vise=vise, fixtures=fixtures)
@@ -379,6 +388,23 @@ class KinematicBackend(ManipulatorViews):
         if guard is not None and not guard.holds(base):
             self._forces = base
             return self._ended(MotionResult(Termination.FORCE, {}, base, 0.0, ()))
+        for axis in list(self._pushing):  # a push lets go once its axis moves or complies
+            if targets.get(axis) or axis in comply or axis in command.comply_range:
+                del self._pushing[axis]
+        result = self._execute(command, targets, pushes, guard, guarded, comply, bounds)
+        if result.termination is Termination.FORCE:
+            for axis, p in pushes.items():
+                v = getattr(result.forces, self._field(axis))
+                if abs(v) >= abs(p) * (1.0 - ROUNDING_FRACTION):
+                    self._pushing[axis] = v
+        elif not result.contacts:
+            self._pushing.clear()  # the hand moved off what it pushed on
+        self._drop(self._let_go)
+        self._let_go = set()
+        return result
+
+    def _execute(self, command: MotionCommand, targets, pushes, guard, guarded, comply, bounds) -> MotionResult:
+        """:meth:`execute` past its start: the releases, then the motion."""
         if targets.get("G", 0.0) > 0.0:
             self._release_hand()
         if targets.get("VG", 0.0) > 0.0:
@@ -392,8 +418,10 @@ class KinematicBackend(ManipulatorViews):
         return self._ended(self._run(targets, pushes, guard, bounds, base, comply, guarded, ranges))
 
     def _base(self) -> Forces:
-        """The reading at rest: the squeezes of what the grip and the vise hold."""
-        return Forces(g=self._squeeze if self.held() else 0.0, vg=self._vise_squeeze)
+        """The reading at rest: the squeezes of what the grip and the vise hold, and
+        any push that goes on pushing."""
+        return Forces(g=self._squeeze if self.held() else 0.0, vg=self._vise_squeeze,
+                      **{self._field(a): v for a, v in self._pushing.items()})
 
     def _release_hand(self) -> None:
         """Opening the grip lets go of everything the hand holds; what the vise
@@ -401,6 +429,8 @@ class KinematicBackend(ManipulatorViews):
         world = self._world
         for name in self.held():
             world = world.attach(name, "VISE" if name in self._clamped_held else None)
+            if name not in self._clamped_held:
+                self._let_go.add(name)
         self._clamped_held.clear()
         self._world = world
         self._squeeze = 0.0
@@ -411,9 +441,30 @@ class KinematicBackend(ManipulatorViews):
         for name, p in world.parts.items():
             if p.holder == "VISE":
                 world = world.attach(name, None)
+                if name not in self._clamped_held:
+                    self._let_go.add(name)
         self._world = world
         self._vise_squeeze = 0.0
         self._clamped_held.clear()
+
+    def _drop(self, names) -> None:
+        """Each part let go that nothing holds now falls straight down until it
+        rests on what lies under it (quasi-static: it does not tip or bounce;
+        docs/semantics.md 5), at most to the table's plane."""
+        for name in sorted(names):
+            placed = self._world.parts.get(name)
+            if placed is None or placed.holder is not None:
+                continue
+            items = self._scene_items({name: DROPPING})
+            fall = min(float(i.verts[:, 2].min()) for i in items if i.group == DROPPING)
+            if fall <= CONTACT_GAP:
+                continue
+            scene = Scene(items, {DROPPING: GroupMotion(np.array([0.0, 0.0, -fall]), np.zeros(3), np.zeros(3))},
+                          self._probe(), False)
+            hit, _pairs = first_contact(scene, 1.0)
+            drop = fall * min(hit, 1.0)
+            if drop > CONTACT_GAP:
+                self._world = self._world.moved(name, Frame.translation_only((0.0, 0.0, -drop)) @ placed.pose)
 
     def _ended(self, result: MotionResult) -> MotionResult:
         """Keep a motion's peaks and the overlaps it left (:attr:`peak_forces`,
@@ -507,7 +558,7 @@ class KinematicBackend(ManipulatorViews):
                 for name in world.carried_by("VISE"):
                     groups[name] = V
         items = self._scene_items(groups)
-        if turning:  # what the jaws turn does not meet the base they turn above
+        if turning:  # the base turns with the jaws (and what they clamp) and, a fixture, meets no fixture
             items = [i for i in items if not (i.owner == "VISE" and i.label == "BASE")]
         scene = Scene(items, {}, self._probe(), "R" in rem or turning)
         old_vise = self._vise_pose() if world.vise is not None else None
@@ -794,6 +845,9 @@ class KinematicBackend(ManipulatorViews):
                 continue
             n = c.normal if hand_mover else -c.normal
             rows.append(-np.concatenate([n, np.cross(c.point - origin, n)]))
+        hand_blocked = any((c.mover.group in _HAND_GROUPS) != (c.other.group in _HAND_GROUPS) for c in blocking)
+        if coeffs and not hand_blocked:  # the grip's or the vise's block alone: the hand carries none of it
+            return coeffs
         drive = np.array([v[0], v[1], v[2], 0.0, 0.0, w[2]])
         jam = jam_wrench(rows, drive, sorted(comply))
         if jam is not None:
