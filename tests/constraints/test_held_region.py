@@ -23,7 +23,10 @@ def world(x=0, r=0, bx=0):
 def test_a_part_between_the_fingers_is_held():
     assert world().parts["BLOCK"].holder == "HAND"
     assert world(x=5, bx=5).parts["BLOCK"].holder == "HAND"
-    assert world(r="(DEGREES 90)").parts["BLOCK"].holder == "HAND"
+    assert world(r="(DEGREES 180)").parts["BLOCK"].holder == "HAND"  # the fingers across the same 1 in
+    with pytest.raises(LamaModelError) as e:  # a quarter turn: across the 0.5 in side, G still 1 in
+        world(r="(DEGREES 90)")
+    assert "width of BLOCK across the fingers' pads, 0.5 in" in str(e.value) and "found 1 in" in str(e.value)
 
 
 def test_a_held_part_away_from_the_hand_is_refused_at_its_place():
