@@ -331,7 +331,7 @@ def cmd_path(args) -> int:
 
     model, world, _ = load_world(args.cell)
     goal = _pose_argument(args.to, args.angles, model.unit)
-    doc, text = path_report(world, args.part.upper(), goal, model.unit)
+    doc, text = path_report(world, args.part.upper(), goal, model.unit, open_vise=args.open_vise)
     _emit(args, doc, text)
     return EXIT_OK if doc.get("ok", True) else EXIT_FAILED
 
@@ -503,6 +503,8 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("--part", required=True, help="the part to move")
     pa.add_argument("--to", required=True, metavar="'X Y Z'", help="the part's goal position, in the cell's unit")
     pa.add_argument("--angles", metavar="'AX AY AZ'", help="the part's goal angles (radians, or (DEGREES ...))")
+    pa.add_argument("--open-vise", action="store_true",
+                    help="open the vise's jaws before lifting a part it clamps (else that is a planning error)")
     pa.add_argument("--json", action="store_true", help="print one JSON document")
     pa.set_defaults(func=cmd_path)
 

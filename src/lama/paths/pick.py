@@ -314,7 +314,7 @@ def clamped_in_vise(world: World, part: str) -> ClampedInVise:
     where = ", ".join(dict.fromkeys(s.label for s in jaws)) or "its jaws"
     return ClampedInVise(f"expected the {VISE} to open before {part} leaves it, found {part} clamped in it "
                          f"(CLAMPED-BY {VISE}, touching {where}); plan the removal with the vise opening "
-                         f"first (open_vise)", part, VISE, float(world.vise.gap) if world.vise else 0.0, jaws)
+                         f"first (lama path --open-vise; open_vise=True in the library)", part, VISE, float(world.vise.gap) if world.vise else 0.0, jaws)
 
 
 def plan_carry(world: World, part: str, grip: Grip, goal_pose: Frame, options: PathOptions | None = None, *,
