@@ -82,18 +82,27 @@ def test_quantities_carry_units_through_arithmetic_and_comparisons():
     assert value("(> (DEGREE 90) 1)") is True  # 1 radian < pi/2
 
 
+# Values the text does not fix (a function's parameter: its value comes from the run) fail as
+# the program runs (exit 1), at the sub-form that holds them.
 @pytest.mark.parametrize(
     "text, line, column, message",
     [
-        ("(SETQ A 1)\n  (+ (INCH 1) (DEGREE 1))", 2, 3, "expected terms of one dimension for +, found angle and length"),
-        ("(/ 1 0)", 1, 1, "expected a divisor other than 0"),
-        ("(* (INCH 1) (INCH 1))", 1, 1, "at most one factor with a unit"),
-        ('(+ 1 "A")', 1, 1, "expected numbers or quantities for +, found the string 'A'"),
+        ("(DEFUN F (A) (+ (INCH 1) A))\n  (F (DEGREE 1))", 1, 14, "expected terms of one dimension for +, found angle and length"),
+        ("(DEFUN F (A) (/ 1 A)) (F 0)", 1, 14, "expected a divisor other than 0"),
+        ("(DEFUN F (A) (* (INCH 1) A)) (F (INCH 1))", 1, 14, "at most one factor with a unit"),
+        ('(DEFUN F (A) (+ 1 A)) (F "A")', 1, 14, "expected numbers or quantities for +, found the string 'A'"),
         ("(F) (DEFUN F () B) (SETQ B 1)", 1, 17, "expected B to have a value"),
-        ("(CHANGE X BY (DEGREE 1))", 1, 1, "expected a length for the amount of CHANGE X, found an angle"),
-        ("(CHANGE X BY 1 WHILE (XFORCE < (INCH 1)))", 1, 22, "expected a force for the threshold of XFORCE"),
+        ("(DEFUN F (A) (CHANGE X BY A)) (F (DEGREE 1))", 1, 27,
+         "expected a length for the amount of CHANGE X, found an angle (0.0174533 rad)"),
+        ("(DEFUN F (A) (CHANGE X BY 1 WHILE (XFORCE < A)))\n(F (INCH 1))", 1, 45,
+         "expected a force for the threshold of XFORCE, found a length (1 in)"),
+        ("(UNITS MM) (DEFUN F (A) (CHANGE X BY 1 WHILE (XFORCE < A))) (F (INCH 1))", 1, 56,
+         "expected a force for the threshold of XFORCE, found a length (25.4 mm)"),
+        ("(DEFUN F (A) (CHANGE X BY 1 WITH (YFORCE < A))) (F -1)", 1, 44,
+         "expected a bound of at least 0 for (YFORCE < ...) to comply within, found -1 N"),
+        ("(DEFUN F (A) (INCH A)) (F (INCH 1))", 1, 20, "expected a plain number inside (INCH ...), found a length (1 in)"),
         ("(ATTACH TABLE ARM)", 1, 1, "expected a reff made by REFF"),
-        ("(SETQ LOCAL-REFF 3) (CHANGE X BY 0.1)", 1, 21, "expected LOCAL-REFF to be a reff"),
+        ("(DEFUN F (A) (SETQ LOCAL-REFF A)) (F 3) (CHANGE X BY 0.1)", 1, 41, "expected LOCAL-REFF to be a reff"),
     ],
 )
 def test_runtime_faults_are_located_runtime_errors(text, line, column, message):
@@ -104,6 +113,55 @@ def test_runtime_faults_are_located_runtime_errors(text, line, column, message):
     assert message in e.message
     assert (e.span.line, e.span.column) == (line, column), e.render()
     assert e.render().startswith(f"t.llama:{line}:{column}: ")
+
+
+# The same faults where the text fixes the values are refused before anything moves (exit 2), at the
+# sub-form, in the program's unit.
+@pytest.mark.parametrize(
+    "text, line, column, message",
+    [
+        ("(SETQ A 1)\n  (+ (INCH 1) (DEGREE 1))", 2, 3, "expected terms of one dimension for +, found angle and length"),
+        ("(/ 1 0)", 1, 1, "expected a divisor other than 0"),
+        ("(/ (GETHF ZPOS) 0)", 1, 1, "expected a divisor other than 0"),
+        ("(* (INCH 1) (INCH 1))", 1, 1, "at most one factor with a unit"),
+        ("(* (INCH 1) (GETHF XPOS) A) (SETQ A 2)", 1, 1, "at most one factor with a unit"),
+        ('(+ 1 "A")', 1, 1, "expected numbers or quantities for +, found the string 'A'"),
+        ("(CHANGE X BY (DEGREE 1))", 1, 14, "expected a length for the amount of CHANGE X, found an angle (0.0174533 rad)"),
+        ("(CHANGE R BY (GETHF ZPOS))", 1, 14, "expected an angle for the amount of CHANGE R, found a length"),
+        ("(CHANGE X BY 1 WHILE (XFORCE < (INCH 1)))", 1, 32, "expected a force for the threshold of XFORCE, found a length (1 in)"),
+        ("(UNITS MM)\n(CHANGE X BY 1 WHILE (XFORCE < (INCH 1)))", 2, 32,
+         "expected a force for the threshold of XFORCE, found a length (25.4 mm)"),
+        ("(CHANGE X BY 1 WHILE (XFORCE < (+ 1 (GETHF ZPOS))))", 1, 32,
+         "expected a force for the threshold of XFORCE, found a length"),
+        ("(SETQ LIMIT (INCH 1))\n(SETQ LIMIT (MM 2))\n(CHANGE X BY 1 WHILE (XFORCE < LIMIT))", 3, 32,
+         "expected a force for the threshold of XFORCE, found a length"),
+        ("(SETQ LIMIT (NEWTON 1))\n(CHANGE X BY 1 WHILE (XFORCE < (INCH LIMIT)))", 2, 38,
+         "expected a plain number inside (INCH ...), found a force (1 N)"),
+        ("(CONTACT? X 0 (DEGREE 3))", 1, 15, "expected a length for the maximum of CONTACT?, found an angle"),
+        ("(SETQ LOCAL-REFF 3) (CHANGE X BY 0.1)", 1, 18, "expected LOCAL-REFF to be a reff, found the number 3"),
+        ("(SETQ EMERGENCY-STOP (INCH 3))", 1, 22, "expected a force for EMERGENCY-STOP, found a length (3 in)"),
+        ("(SETQ EMERGENCY-STOP 0)", 1, 22, "expected a positive EMERGENCY-STOP"),
+    ],
+)
+def test_faults_the_text_fixes_are_refused_before_anything_moves(text, line, column, message):
+    b = ScriptedBackend()
+    with pytest.raises(LlamaSyntaxError) as info:
+        run(text, b)
+    e = info.value
+    assert message in e.message, e.render()
+    assert (e.span.line, e.span.column) == (line, column), e.render()
+    assert e.render().startswith(f"t.llama:{line}:{column}: ")
+    assert b.commands == []
+
+
+def test_values_a_run_decides_are_left_to_the_run():
+    # A parameter, a PROG variable and a SETQ that disagree in kind are not known before the run.
+    run("(DEFUN F (A) (CHANGE X BY 1 WHILE (XFORCE < A))) (F 2)")
+    run("(SETQ A (NEWTON 1)) (SETQ A (INCH 1)) (SETQ A (NEWTON 2)) (CHANGE X BY 1 WHILE (XFORCE < A))")
+    run("(PROG (A) (SETQ A 2) (CHANGE X BY 1 WHILE (XFORCE < A)))")
+    run("(SETQ A 1) (SETQ A (+ A 1)) (CHANGE X BY 1 WHILE (XFORCE < A))")  # A reads itself
+    # A variable set twice to forces is a force: its tests are checked as forces.
+    run("(SETQ F1 (NEWTON 1)) (SETQ F1 (OUNCE 2)) (CHANGE X BY 1 WHILE (XFORCE < F1))")
 
 
 def test_defun_with_arguments_recursion_and_calls_before_the_definition():
@@ -163,6 +221,24 @@ def test_error_stops_the_program_with_its_message_and_position():
         run("(ERROR (+ 1 2))")
 
 
+@pytest.mark.parametrize("unit, text, reason", [
+    ("INCH", "(ERROR (INCH 0.8))", "a length (0.8 in)"),
+    ("INCH", "(ERROR (MM 20.32))", "a length (0.8 in)"),
+    ("MM", "(ERROR (INCH 0.8))", "a length (20.32 mm)"),
+    ("M", "(ERROR (INCH 0.8))", "a length (0.02032 m)"),
+    ("INCH", "(ERROR (DEGREE 180))", "an angle (3.14159 rad)"),
+    ("MM", "(ERROR (OUNCE 4))", "a force (1.11206 N)"),
+    ("INCH", "(ERROR (GETHF ZPOS))", "a length (1.5 in)"),
+])
+def test_error_of_a_quantity_speaks_the_programs_unit(unit, text, reason):
+    b = ScriptedBackend()
+    b.q["Z"] = 1.5 * INCH
+    with pytest.raises(ProgramError) as info:
+        run(f"(UNITS {unit})\n{text}", b)
+    assert info.value.reason == reason
+    assert info.value.render().startswith(f"t.llama:2:1: ERROR: {reason}")
+
+
 def test_the_step_bound_stops_an_infinite_loop_naming_the_statement():
     text = "(SETQ A 1)\n(PROG ()\n  LOOP\n  (SETQ A (+ A 1))\n  (GO LOOP))"
     with pytest.raises(LimitExceeded) as info:
@@ -211,7 +287,7 @@ def test_every_motion_gets_the_emergency_stop_bound():
     assert [c.emergency_stop for c in b.commands] == [DEFAULT_EMERGENCY_STOP, pytest.approx(10 * OUNCE)]
     assert all(m.guard is None for c in b.commands for m in c.motions)
     with pytest.raises(LlamaRuntimeError, match="positive EMERGENCY-STOP"):
-        run("(SETQ EMERGENCY-STOP 0) (CHANGE Z BY 1)")
+        run("(DEFUN SET-STOP (E) (SETQ EMERGENCY-STOP E)) (SET-STOP 0) (CHANGE Z BY 1)")
 
 
 def test_with_makes_other_axes_comply_and_the_moving_axis_push():
@@ -220,8 +296,17 @@ def test_with_makes_other_axes_comply_and_the_moving_axis_push():
     assert dict(first.comply) == {"Y": 0.0, "Z": 0.0} and first.motions[0].push is None
     (m,) = second.motions
     assert m.displacement is None and m.direction == -1 and m.push == 2.0 and not second.comply
-    with pytest.raises(LlamaRuntimeError, match="asked to do both"):
-        run("(SIMULT (CHANGE X BY 1 WITH (YFORCE = 0)) (CHANGE Y BY 1))")
+
+def test_an_axis_that_moves_and_complies_is_refused_at_its_test():
+    text = "(UNITS INCH)\n(SIMULT (CHANGE X BY 1 WITH (YFORCE = 0)) (CHANGE Y BY 1))"
+    b = ScriptedBackend()
+    with pytest.raises(LlamaSyntaxError, match="found Y asked to do both") as info:  # before anything moves
+        run(text, b)
+    assert (info.value.span.line, info.value.span.column) == (2, 29) and b.commands == []
+    # The interpreter's own refusal (unchecked: under a LOCAL-REFF too) points at the same test.
+    with pytest.raises(LlamaRuntimeError, match="found Y asked to do both") as info:
+        run(text, check=False)
+    assert (info.value.span.line, info.value.span.column) == (2, 29)
 
 
 def test_units_angles_move_and_simult():
@@ -408,17 +493,39 @@ def test_not_is_pushed_onto_the_tests():
     "text, column, message",
     [
         ("(CHANGE X BY 1 WITH (AND (ZFORCE = 1) (ZFORCE = 2)))", 39, "expected forces for Z to hold that agree, found 1 N and 2 N"),
-        ("(CHANGE X BY 1 WITH (YFORCE > 0))", 21, "its sign is the direction to press in"),
-        ("(CHANGE X BY 1 WITH (YFORCE < -1))", 21, "expected a bound of at least 0"),
+        ("(CHANGE X BY 1 WITH (AND (YFORCE > 2) (YFORCE < 1)))", 39,
+         "expected forces for Y to hold that agree, found 2..inf N and -1..1 N"),
+        ("(SIMULT (CHANGE X BY 1 WITH (YFORCE > 2)) (CHANGE Z BY 1 WITH (YFORCE < 1)))", 63,
+         "expected forces for Y to hold that agree, found 2..inf N and -1..1 N"),
+        ("(CHANGE X BY 1 WITH (YFORCE > 0))", 31, "expected a force other than 0 for (YFORCE > ...), found 0 N: "
+         "its sign is the direction to press in"),
+        ("(CHANGE Z BY -1 WITH (AND (ZFORCE = 3) (XFORCE < -1)))", 50,
+         "expected a bound of at least 0 for (XFORCE < ...) to comply within, found -1 N"),
+        ("(CHANGE X BY 1 WITH (YFORCE < (NEWTON -1)))", 31,
+         "expected a bound of at least 0 for (YFORCE < ...) to comply within, found -1 N"),
+        ("(CHANGE X BY 1 WITH (XFORCE < -1))", 31, "expected a threshold of at least 0 for (XFORCE < ...), found -1 N"),
+        ("(CHANGE X BY 1 WHILE (XFORCE < -1))", 32, "expected a threshold of at least 0 for (XFORCE < ...), found -1 N"),
+        ("(CHANGE X BY 1 WITH (OR (XFORCE > -1) (YFORCE = 1)))", 35,
+         "expected a threshold of at least 0 for (XFORCE > ...), found -1 N"),
         ("(CHANGE X BY 1 WITH (AND (XFORCE = 3) (XFORCE < 2)))", 39, "expected (XFORCE < ...) above the 3 N X pushes to"),
-        ("(CHANGE R BY 1 WITH (RFORCE < (INCH 1)))", 21, "expected a torque for the threshold of RFORCE, found a length"),
+        ("(CHANGE Z WITH (ZFORCE = 0))", 26, "expected a force other than 0 to push Z to, found 0 N"),
+        ("(CHANGE Z WITH (AND (ZFORCE = 2) (ZFORCE > -3)))", 34, "expected the forces Z pushes to to share a sign"),
+        ("(CHANGE R BY 1 WITH (RFORCE < (INCH 1)))", 31, "expected a torque for the threshold of RFORCE, found a length (1 in)"),
+        ("(CHANGE Z BY -0.3 WHILE (ZFORCE < (INCH 2)))", 35, "expected a force for the threshold of ZFORCE, found a length (2 in)"),
     ],
 )
-def test_with_faults_are_located_at_their_tests(text, column, message):
-    with pytest.raises(LlamaRuntimeError) as info:
-        with_run(text)
-    assert message in info.value.message, info.value.message
-    assert (info.value.span.line, info.value.span.column) == (1, column)
+def test_force_option_faults_are_located_at_their_sub_forms(text, column, message):
+    text = "(UNITS INCH)\n" + text
+    b = ScriptedBackend()
+    with pytest.raises(LlamaSyntaxError) as info:  # the text fixes them: refused before anything moves (exit 2)
+        with_run(text, b)
+    assert message in info.value.message, info.value.render()
+    assert (info.value.span.line, info.value.span.column) == (2, column), info.value.render()
+    assert b.commands == []
+    with pytest.raises(LlamaRuntimeError) as info:  # the interpreter's own refusal says the same
+        run(text, check=False)
+    assert message in info.value.message, info.value.render()
+    assert (info.value.span.line, info.value.span.column) == (2, column)
 
 
 def test_a_with_not_of_an_equality_is_refused_before_anything_moves():
@@ -454,8 +561,10 @@ def test_gethf_reads_torques_as_torques_and_arithmetic_keeps_them_apart():
     assert value("(* (NEWTON 2) (INCH 1))") == Quantity(pytest.approx(2 * INCH), Dimension.TORQUE)
     assert value("(/ (NEWTON-METRE 1) (INCH 1))") == Quantity(pytest.approx(1 / INCH), Dimension.FORCE)
     assert value("(< (NEWTON-MM 10) 0.02)") is True  # 0.01 N m
-    with pytest.raises(LlamaRuntimeError, match="one dimension for <, found force and torque"):
+    with pytest.raises(LlamaSyntaxError, match="one dimension for <, found force and torque"):
         run("(< (NEWTON 1) (NEWTON-METRE 1))")
+    with pytest.raises(LlamaRuntimeError, match="one dimension for <, found force and torque"):
+        run("(DEFUN F (A) (< (NEWTON 1) A)) (F (NEWTON-METRE 1))")
 
 
 # --- REFF (appendix 1; docs/semantics.md 9) ------------------------------------------------------------

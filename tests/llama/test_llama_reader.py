@@ -120,6 +120,11 @@ def test_good_forms_read_to_their_trees(text, tree):
     assert one(text) == tree
 
 
+def test_a_symbol_may_start_with_a_digit_when_it_is_no_number():
+    assert one("2ND-TRY") == T.Var("2ND-TRY")
+    assert one("(SETQ 3D-POINT 1)") == T.SetQ("3D-POINT", T.Num(1))
+
+
 def test_program_keeps_its_unit_and_spans():
     p = read_program("(UNITS MM)\n(CHANGE X BY 1)\n  (SETQ A 2)", "p.llama")
     assert p.unit == "MM" and len(p.forms) == 2
@@ -189,6 +194,15 @@ BAD = [
     ("(SETQ A 1", 1, 1, "expected ')' to close this '('"),
     ("(SETQ A 1))", 1, 11, "unmatched ')'"),
     ("\n\n   (CHANGE X BY 1 WHILE (XFORCE < 1) WHILE (XFORCE < 2))", 3, 38, "expected BY, WHILE or WITH"),
+    # Tokens that look like numbers but are not are malformed numbers, not unbound variables.
+    ("(UNITS INCH)\n(CHANGE X BY 1.2.3)", 2, 14, "expected a number, found 1.2.3"),
+    ("(CHANGE X BY 1e5e5)", 1, 14, "expected a number, found 1E5E5"),
+    ("(CHANGE X BY -.5.)", 1, 14, "expected a number, found -.5."),
+    ("(CHANGE X BY 2.5E)", 1, 14, "expected a number, found 2.5E"),
+    ("(SETQ A 1/2)", 1, 9, "expected a number, found 1/2; write (/ 1 2) for a ratio"),
+    ("(CHANGE Z BY -1 WHILE (ZFORCE < 1..5))", 1, 33, "expected a number, found 1..5"),
+    ("(PROG () 1.2.3 (SETQ A 1))", 1, 10, "expected a number, found 1.2.3"),
+    ("(DEFUN F (1.2.3) 1)", 1, 11, "expected a parameter name, found 1.2.3, which is neither a name nor a number"),
 ]
 
 

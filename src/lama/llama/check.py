@@ -25,7 +25,15 @@ moves:
   time, when the frame is known and before the motion starts; the other axes
   (translations, grip, vise) are checked here in every case.
 
-Errors are :class:`~lama.llama.errors.LlamaSyntaxError` at the statement (exit 2).
+- What the text fixes about the program's values (:func:`lama.llama.infer.check_values`):
+  a motion's amount, a force test's threshold, a unit wrapper's number, the
+  arithmetic's dimensions, a WITH's forces (a complying limit below 0, a press
+  to 0, tests of one axis that cannot agree, an axis that both moves and
+  complies in a SIMULT), each refused at its sub-form when known before the
+  run; what only the run knows is the interpreter's to refuse (exit 1).
+
+Errors are :class:`~lama.llama.errors.LlamaSyntaxError` at the statement or
+the sub-form at fault (exit 2).
 """
 
 from __future__ import annotations
@@ -37,6 +45,7 @@ from lama.llama import names as N
 from lama.llama import tree as T
 from lama.llama.errors import LlamaSyntaxError
 from lama.llama.force_options import check_with, complying_forces
+from lama.llama.infer import check_values
 from lama.llama.printer import expression_text
 
 _AXIS_WORDS = {"RX": "rotation about x", "RY": "rotation about y", "R": "rotation about z",
@@ -87,6 +96,7 @@ def check_program(program: T.Program, axes: Iterable[str] | None = None, manipul
     for form in program.forms:
         for node in T.walk(form):
             _check_node(node, defuns, bound, have, binds_local_reff, manipulator)
+    check_values(program)
     return CheckedProgram(program, defuns, frozenset(bound), binds_local_reff)
 
 

@@ -100,7 +100,8 @@ from lama.sim.protocol import (
     MotionResult,
     NoneOf,
 )
-from lama.llama.force_options import BOUND_OPS, PUSH_OPS, plan_with
+from lama.llama import force_options as F
+from lama.llama.force_options import PUSH_OPS, complying_forces, plan_with
 from lama.units import LENGTH_UNITS, TORQUE_LEVER, UNIT_ABBREVIATION, WRAPPERS, Dimension
 
 #: Steps (evaluations of compound forms) a run may take by default.
@@ -334,7 +335,8 @@ class Interpreter:
         v = self._eval(node.value)
         dim, factor = WRAPPERS[node.unit]
         if not V.is_number(v):
-            raise self._fault(f"expected a plain number inside ({node.unit} ...), found {V.describe(v)}", node.span)
+            raise self._fault(f"expected a plain number inside ({node.unit} ...), found {V.describe(v, self.unit)}",
+                              node.value.span or node.span)
         return V.Quantity(float(v) * factor, dim)
 
     def _vector(self, node: T.QuantityVector):
@@ -344,7 +346,7 @@ class Interpreter:
         for item in node.items:
             v = self._eval(item)
             if not V.is_number(v):
-                raise self._fault(f"expected plain numbers inside ({node.unit} (x y z)), found {V.describe(v)}", item.span or node.span)
+                raise self._fault(f"expected plain numbers inside ({node.unit} (x y z)), found {V.describe(v, self.unit)}", item.span or node.span)
             out.append(float(v) * factor)
         return V.Vector(tuple(out), dim)
 
@@ -356,7 +358,7 @@ class Interpreter:
         values = [self._eval(i) for i in node.items]
         for v, item in zip(values, node.items):
             if not (V.is_number(v) or isinstance(v, V.Quantity)):
-                raise self._fault(f"expected numbers or quantities in a triple (x y z), found {V.describe(v)}",
+                raise self._fault(f"expected numbers or quantities in a triple (x y z), found {V.describe(v, self.unit)}",
                                   item.span or node.span)
         dims = {v.dim for v in values if isinstance(v, V.Quantity)}
         if len(dims) > 1:
@@ -472,7 +474,7 @@ class Interpreter:
             reason = "ERROR called"
         else:
             v = self._eval(node.message)
-            reason = v if isinstance(v, str) else V.describe(v)
+            reason = v if isinstance(v, str) else V.describe(v, self.unit)
         raise ProgramError(reason, node.span, tuple(self.trace), self.steps, self.time)
 
     # --- builtins --------------------------------------------------------------------------
@@ -483,7 +485,7 @@ class Interpreter:
         return V.add(args, self.unit, subtract=True)
 
     def _mul(self, node, args):
-        return V.multiply(args)
+        return V.multiply(args, self.unit)
 
     def _div(self, node, args):
         return V.divide(args[0], args[1], self.unit)
@@ -503,7 +505,7 @@ class Interpreter:
         for v in (first, second):
             if not isinstance(v, V.Vector) or v.dim not in (Dimension.LENGTH, Dimension.ANGLE, Dimension.NUMBER):
                 raise V.ValueFault("expected a displacement ((INCH (x y z)) or (x y z)) and angles ((DEGREE (a b c)) "
-                                   f"or (a b c)), found {V.describe(v)}")
+                                   f"or (a b c)), found {V.describe(v, self.unit)}")
         if first.dim is not Dimension.NUMBER and first.dim is second.dim:
             raise V.ValueFault(f"expected one displacement and one triple of angles, found two {first.dim.value} triples")
         kinds = [first.dim, second.dim]
@@ -519,7 +521,7 @@ class Interpreter:
             factor = V.bare_factor(kind, self.unit) if v.dim is plain else 1.0
             vectors[kind] = tuple(x * factor for x in v.si)
         if not isinstance(base, V.Reff):
-            raise V.ValueFault(f"expected a reff as the base of REFF, found {V.describe(base)}")
+            raise V.ValueFault(f"expected a reff as the base of REFF, found {V.describe(base, self.unit)}")
         local = Frame.from_offset_angles(vectors[Dimension.LENGTH], vectors[Dimension.ANGLE])
         ident = len(self._reffs)
         self._reffs.append(_Reff(base.ident, local, f"reff {ident}"))
@@ -528,13 +530,13 @@ class Interpreter:
     def _attach(self, node, args):
         a, b = args
         if not isinstance(a, V.Reff) or not isinstance(b, V.Reff):
-            raise V.ValueFault(f"expected two reffs to ATTACH, found {V.describe(a)} and {V.describe(b)}")
+            raise V.ValueFault(f"expected two reffs to ATTACH, found {V.describe(a, self.unit)} and {V.describe(b, self.unit)}")
         if a.ident in (_TABLE, _ARM):
             raise V.ValueFault("expected a reff made by REFF as the first argument of ATTACH, found the table's or the arm's")
         k = b.ident
         while k >= 0:
             if k == a.ident:
-                raise V.ValueFault(f"expected {V.describe(b)} not to be attached to {V.describe(a)} already")
+                raise V.ValueFault(f"expected {V.describe(b, self.unit)} not to be attached to {V.describe(a, self.unit)} already")
             k = self._reffs[k].parent
         local = self._world(b).inverse() @ self._world(a)
         self._reffs[a.ident] = _Reff(b.ident, local, self._reffs[a.ident].label)
@@ -553,7 +555,7 @@ class Interpreter:
         """LOCAL-REFF's mapping, or None when it is the table's frame itself."""
         reff = self._lookup("LOCAL-REFF", span)
         if not isinstance(reff, V.Reff):
-            raise self._fault(f"expected LOCAL-REFF to be a reff, found {V.describe(reff)}", span)
+            raise self._fault(f"expected LOCAL-REFF to be a reff, found {V.describe(reff, self.unit)}", span)
         if reff.ident == _TABLE:
             return None
         frame = self._world(reff)
@@ -609,27 +611,35 @@ class Interpreter:
         except V.ValueFault as e:
             raise self._fault(str(e), span) from None
 
-    def _threshold(self, v, force: str, span) -> float:
-        """A force test's threshold in SI: a force in newtons, or for a torque
-        (:data:`lama.llama.names.TORQUE_FORCES`) a torque in newton-metres, where
-        a force stands for its torque at :data:`lama.units.TORQUE_LEVER`
-        (docs/semantics.md 9)."""
-        if N.canonical_force(force) in N.TORQUE_FORCES:
-            if isinstance(v, V.Quantity) and v.dim is Dimension.FORCE:
-                return v.si * TORQUE_LEVER
-            return self._si(v, Dimension.TORQUE, f"the threshold of {force}", span)
-        return self._si(v, Dimension.FORCE, f"the threshold of {force}", span)
+    def _threshold(self, t: T.ForceTest) -> float:
+        """A force test's threshold in SI (:func:`lama.llama.force_options.threshold_si`:
+        a force in newtons, or for a torque a torque in newton-metres, where a
+        force stands for its torque at :data:`lama.units.TORQUE_LEVER`,
+        docs/semantics.md 9); a fault is located at the threshold."""
+        self._tick(t)
+        try:
+            return F.threshold_si(self._eval(t.threshold), t.force, self.unit)
+        except V.ValueFault as e:
+            raise self._fault(str(e), t.threshold.span or t.span) from None
+
+    def _refused(self, e: F.Refusal) -> LlamaRuntimeError:
+        return self._fault(e.message, e.span)
 
     def _resolve(self, cond: T.ForceCondition, local: _Local | None, reached: bool = False):
         """The condition with its thresholds evaluated, in the manipulator's
         forces.  ``reached``: a WITH's stop condition, where ``(F = t)`` holds
-        once F's magnitude reaches |t| (docs/semantics.md 3)."""
+        once F's magnitude reaches |t| (docs/semantics.md 3).  Every test reads
+        its force's magnitude, so its threshold is at least 0
+        (:func:`lama.llama.force_options.magnitude_threshold`), but such an ``=``."""
         if isinstance(cond, T.ForceTest):
-            self._tick(cond)
             force = self._world_force(cond.force, local, cond.span)[0]
-            t = self._threshold(self._eval(cond.threshold), cond.force, cond.span)
+            t = self._threshold(cond)
             if reached and cond.op == "=":
                 return ForceTest(force, ">=", abs(t))
+            try:
+                F.magnitude_threshold(cond, t)
+            except F.Refusal as e:
+                raise self._refused(e) from None
             return ForceTest(force, cond.op, t)
         if isinstance(cond, T.ForceNot):
             return NoneOf(self._resolve(cond.item, local, reached))
@@ -641,89 +651,60 @@ class Interpreter:
         world, sign = (axis, 1) if local is None else local.to_manipulator(axis)
         return N.AXIS_FORCE[world], sign
 
-    def _unit_of(self, force: str) -> str:
-        return "N m" if N.canonical_force(force) in N.TORQUE_FORCES else "N"
-
-    def _comply_range(self, t: T.ForceTest, value: float) -> tuple[float, float]:
-        """The signed forces a complying axis holds for one WITH test (docs/semantics.md 3)."""
-        u = self._unit_of(t.force)
-        if t.op == "=":
-            return value, value
-        if t.op in BOUND_OPS:
-            if value < 0:
-                raise self._fault(f"expected a bound of at least 0 for ({t.force} {t.op} ...) to comply within, "
-                                  f"found {value:.6g} {u}", t.span)
-            return -value, value
-        if value == 0:
-            raise self._fault(f"expected a force other than 0 for ({t.force} {t.op} ...), found 0: "
-                              "its sign is the direction to press in", t.span)
-        return (value, math.inf) if value > 0 else (-math.inf, value)
-
     def _axis_motion(self, node: T.Motion, local: _Local | None,
                      ranges: dict[str, tuple[float, float]]) -> tuple[AxisMotion, str, int]:
         """One motion of a statement, in the manipulator's axes; the complying
         axes its WITH names go into ``ranges`` (the signed forces each holds,
-        intersected over the statement)."""
+        intersected over the statement).  The rules on the thresholds' values
+        are :mod:`lama.llama.force_options`'s, which the checker applies
+        before the run wherever the text fixes them."""
         self._tick(node)
         axis = N.canonical_axis(node.axis)
         world, sign = self._manipulator_axis(axis, local, node.span)
         dim = self._dimension(axis)
         displacement = None
         if node.amount is not None:
-            amount = self._si(self._eval(node.amount), dim, f"the amount of {node.verb} {node.axis}", node.span)
+            amount = self._si(self._eval(node.amount), dim, f"the amount of {node.verb} {node.axis}",
+                              node.amount.span or node.span)
             if node.verb == "MOVE":
                 amount = amount - self._local_position(axis, local)
             displacement = sign * amount
         guards: list = []
         push = None
         direction = 1 if displacement is None or displacement >= 0 else -1
-        if node.mode == "WHILE":
-            guards.append(self._resolve(node.condition, local))
-        elif node.mode == "WITH":
-            plan = plan_with(node.condition, node.axis)
-            own_world = N.AXIS_FORCE[world]
-            pushes: list[tuple[float, T.ForceTest]] = []
-            bounds: list[tuple[float, T.ForceTest]] = []
-            for t in plan.own:
-                self._tick(t)
-                value = self._threshold(self._eval(t.threshold), t.force, t.span)
-                (pushes if t.op in PUSH_OPS else bounds).append((value, t))
-                if t.op in BOUND_OPS:
-                    guards.append(ForceTest(own_world, t.op, value))
-            if pushes:
-                push = max(abs(v) for v, _ in pushes)
-                if displacement is None:
-                    signs = {1 if v > 0 else -1 for v, _ in pushes if v != 0}
-                    if not signs:
-                        v, t = pushes[0]
-                        raise self._fault(f"expected a force other than 0 to push {node.axis} to, found {v}", t.span)
-                    if len(signs) > 1:
-                        raise self._fault(f"expected the forces {node.axis} pushes to to share a sign (its direction), "
-                                          "found both", node.condition.span)
-                    direction = sign * signs.pop()
-                for v, t in bounds:
-                    if v <= push:
-                        raise self._fault(f"expected ({t.force} {t.op} ...) above the {push:.6g} {self._unit_of(t.force)} "
-                                          f"{node.axis} pushes to, found {v:.6g}", t.span)
-            for t in plan.comply:
-                self._tick(t)
-                value = self._threshold(self._eval(t.threshold), t.force, t.span)
-                other, fsign = self._world_force(t.force, local, t.span)
-                other_axis = N.FORCE_AXIS[other]
-                self._manipulator_axis(other_axis, None, t.span)
-                lo, hi = self._comply_range(t, value)
-                if fsign < 0:
-                    lo, hi = -hi, -lo
-                if other_axis in ranges:
-                    plo, phi = ranges[other_axis]
-                    if max(lo, plo) > min(hi, phi):
-                        u = self._unit_of(t.force)
-                        raise self._fault(f"expected forces for {other_axis} to hold that agree, found "
-                                          f"{_range_text(plo, phi, u)} and {_range_text(lo, hi, u)}", t.span)
-                    lo, hi = max(lo, plo), min(hi, phi)
-                ranges[other_axis] = (lo, hi)
-            for clause in plan.stops:
-                guards.append(NoneOf(self._resolve(clause, local, reached=True)))
+        try:
+            if node.mode == "WHILE":
+                guards.append(self._resolve(node.condition, local))
+            elif node.mode == "WITH":
+                plan = plan_with(node.condition, node.axis)
+                own_world = N.AXIS_FORCE[world]
+                pushes: list[tuple[float, T.ForceTest]] = []
+                bounds: list[tuple[float, T.ForceTest]] = []
+                for t in plan.own:
+                    value = self._threshold(t)
+                    if t.op in PUSH_OPS:
+                        pushes.append((value, t))
+                    else:
+                        F.magnitude_threshold(t, value)
+                        bounds.append((value, t))
+                        guards.append(ForceTest(own_world, t.op, value))
+                push, signed = F.push_target(node.axis, pushes, bounds, displacement is not None,
+                                             node.condition.span)
+                if displacement is None and signed is not None:
+                    direction = sign * signed
+                for t in plan.comply:
+                    value = self._threshold(t)
+                    other, fsign = self._world_force(t.force, local, t.span)
+                    other_axis = N.FORCE_AXIS[other]
+                    self._manipulator_axis(other_axis, None, t.span)
+                    lo, hi = F.comply_range(t, value)
+                    if fsign < 0:
+                        lo, hi = -hi, -lo
+                    ranges[other_axis] = F.intersect_range(other_axis, ranges.get(other_axis), (lo, hi), t)
+                for clause in plan.stops:
+                    guards.append(NoneOf(self._resolve(clause, local, reached=True)))
+        except F.Refusal as e:
+            raise self._refused(e) from None
         guard = None if not guards else guards[0] if len(guards) == 1 else AllOf(tuple(guards))
         return AxisMotion(world, displacement, direction, guard, push, force_driven=node.mode == "WITH"), axis, sign
 
@@ -740,7 +721,10 @@ class Interpreter:
         driven = {p[0].axis for p in parts}
         clash = driven & set(ranges)
         if clash:
-            raise self._fault(f"expected an axis to move or to comply, found {', '.join(sorted(clash))} asked to do both", node.span)
+            axis = min(clash)
+            at = next((t.span for m in motions if m.mode == "WITH" for t in complying_forces(m.condition, m.axis)
+                       if self._world_force(t.force, local, t.span)[0] == N.AXIS_FORCE[axis]), node.span)
+            raise self._fault(f"expected an axis to move or to comply, found {axis} asked to do both", at)
         comply = {a: lo for a, (lo, hi) in ranges.items() if lo == hi}
         comply_range = {a: r for a, r in ranges.items() if r[0] != r[1]}
         emergency = self._emergency_stop(node.span)
@@ -786,8 +770,8 @@ class Interpreter:
     def _contact(self, node: T.Contact):
         self._tick(node)
         dim = self._dimension(node.axis)
-        lo = self._si(self._eval(node.low), dim, "the minimum of CONTACT?", node.span)
-        hi = self._si(self._eval(node.high), dim, "the maximum of CONTACT?", node.span)
+        lo = self._si(self._eval(node.low), dim, "the minimum of CONTACT?", node.low.span or node.span)
+        hi = self._si(self._eval(node.high), dim, "the maximum of CONTACT?", node.high.span or node.span)
         last = self._last
         if last is None or not last.result.termination.is_contact:
             return False
@@ -803,12 +787,6 @@ class Interpreter:
         force, sign = self._world_force(node.name, local, node.span)
         dim = Dimension.TORQUE if force in N.TORQUE_FORCES else Dimension.FORCE
         return V.Quantity(sign * self.backend.forces().of(force), dim)
-
-
-def _range_text(lo: float, hi: float, unit: str) -> str:
-    if lo == hi:
-        return f"{lo:.6g} {unit}"
-    return f"{lo:.6g}..{hi:.6g} {unit}"
 
 
 def _short(node) -> str:

@@ -36,7 +36,9 @@ The forms (LANGUAGE.md 8):
   expression (a call) in that unit.  A list of three items whose first is not
   a symbol is a plain triple ``(x y z)`` (REFF's, appendix 1).
 - Atoms: numbers; ``PI``, ``-PI``, ``PI/k``, ``-PI/k`` (read as numbers);
-  strings; ``T``; ``NIL`` and ``()``; any other symbol is a variable.
+  strings; ``T``; ``NIL`` and ``()``; any other symbol is a variable, but a
+  token that looks like a number and is not one (``1.2.3``) is refused as a
+  malformed number.
 
 Brackets nest at most :data:`lama.read.limits.MAX_NESTING` deep (the shared
 S-expression reader refuses a deeper one at its bracket), so expanding,
@@ -63,6 +65,17 @@ from lama.read.sexpr import FeaturePath, Keyword, Node, Number, Separator, SList
 from lama.read.source import read_source
 
 _PI = re.compile(r"([+-]?)PI(?:/(\d+(?:\.\d+)?))?\Z")
+#: A symbol that looks like a number but is not one (``1.2.3``, ``1E5E5``,
+#: ``2.5E``, ``1/2``): a sign, then a digit or a point and a digit, then only
+#: digits, points, signs, exponent marks and slashes.  The S-expression reader
+#: reads whatever is not a number as a symbol; LLAMA names such a token a
+#: malformed number, not an unbound variable (``2ND-TRY`` stays a symbol).
+_NUMBER_LIKE = re.compile(r"[+-]?\.?\d[\d.E+/-]*\Z")
+
+
+def _not_a_number(sym: Symbol) -> LlamaSyntaxError:
+    hint = f"; write (/ {sym.name.replace('/', ' ', 1)}) for a ratio" if sym.name.count("/") == 1 else ""
+    return _fail(f"expected a number, found {sym.name}{hint}", sym)
 
 
 def _describe(node: Node) -> str:
@@ -169,6 +182,8 @@ def expand(node: Node, ctx: _Context) -> T.Expr:
 
 def _atom(sym: Symbol) -> T.Expr:
     name = sym.name
+    if _NUMBER_LIKE.match(name):
+        raise _not_a_number(sym)
     if name == "T":
         return T.Bool(True, sym.span)
     if name == "NIL":
@@ -193,6 +208,8 @@ def _symbol_name(node: Node | None, what: str, parent: Node) -> str:
 
 def _bindable(node: Node | None, what: str, parent: Node) -> str:
     name = _symbol_name(node, what, parent)
+    if _NUMBER_LIKE.match(name):
+        raise _fail(f"expected {what}, found {name}, which is neither a name nor a number", node)
     if name in N.UNBINDABLE or _PI.match(name):
         raise _fail(f"expected {what}, found {name}, which cannot be bound", node)
     if name in N.SPECIAL_FORMS or name == "DEFUN":
@@ -281,7 +298,8 @@ def _prog(node: SList, ctx: _Context) -> T.Prog:
 def _is_tag(node: Node) -> bool:
     """A symbol standing alone in a PROG body is a tag, except T, NIL and PI
     (constants, read as statements that do nothing)."""
-    return isinstance(node, Symbol) and node.name not in N.CONSTANTS and not _PI.match(node.name)
+    return (isinstance(node, Symbol) and node.name not in N.CONSTANTS and not _PI.match(node.name)
+            and not _NUMBER_LIKE.match(node.name))
 
 
 def _go(node: SList, ctx: _Context) -> T.Go:

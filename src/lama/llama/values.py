@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from lama.units import LENGTH_UNITS, Dimension
+from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION, Dimension
 
 
 class ValueFault(Exception):
@@ -65,8 +65,10 @@ def is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def describe(v) -> str:
-    """A short description of a value for messages."""
+def describe(v, unit: str | None = None) -> str:
+    """A short description of a value for messages; a length in the program's
+    ``unit`` (INCH, MM or M) when given, angles in radians, forces in newtons and
+    torques in newton-metres (what a plain number means in each slot), else in SI."""
     if v is True:
         return "T"
     if v is False:
@@ -76,7 +78,7 @@ def describe(v) -> str:
     if is_number(v):
         return f"the number {v!r}"
     if isinstance(v, Quantity):
-        return f"{_a(v.dim)} ({v.si:.6g} {_SI_NAMES[v.dim]})"
+        return f"{_a(v.dim)} ({quantity_text(v.si, v.dim, unit)})"
     if isinstance(v, Vector):
         return "a plain triple" if v.dim is Dimension.NUMBER else f"a triple of {v.dim.value}s"
     if isinstance(v, Reff):
@@ -87,6 +89,19 @@ def describe(v) -> str:
 #: The SI unit a quantity is held in, for messages.
 _SI_NAMES = {Dimension.LENGTH: "m", Dimension.ANGLE: "rad", Dimension.FORCE: "N", Dimension.TORQUE: "N m",
              Dimension.NUMBER: ""}
+
+
+def quantity_text(si: float, dim: Dimension, unit: str | None = None) -> str:
+    """``si`` of ``dim`` as a number and its unit: a length in ``unit`` (SI when None)."""
+    if dim is Dimension.LENGTH and unit is not None:
+        return f"{si / LENGTH_UNITS[unit] + 0.0:.6g} {UNIT_ABBREVIATION[unit]}"
+    name = _SI_NAMES[dim]
+    return f"{si + 0.0:.6g} {name}" if name else f"{si + 0.0:.6g}"
+
+
+def a_dimension(dim: Dimension) -> str:
+    """``a length``, ``an angle``, ``a plain number``: a dimension in a message."""
+    return "a plain number" if dim is Dimension.NUMBER else _a(dim)
 
 
 def _a(dim: Dimension) -> str:
@@ -104,27 +119,65 @@ def as_si(v, dim: Dimension, unit: str, what: str) -> float:
         value = float(v) * bare_factor(dim, unit)
     elif isinstance(v, Quantity):
         if v.dim is not dim:
-            raise ValueFault(f"expected {_a(dim)} for {what}, found {describe(v)}")
+            raise ValueFault(f"expected {_a(dim)} for {what}, found {describe(v, unit)}")
         value = v.si
     else:
-        raise ValueFault(f"expected {_a(dim)} for {what}, found {describe(v)}")
+        raise ValueFault(f"expected {_a(dim)} for {what}, found {describe(v, unit)}")
     if not math.isfinite(value):
         raise ValueFault(f"expected a finite {dim.value} for {what}, found {value}")
     return value
 
 
-def _numeric(v, op: str):
+def numeric(v, op: str, unit: str | None = None):
+    """``v`` when it is a number or a quantity, else the fault of ``op``."""
     if is_number(v) or isinstance(v, Quantity):
         return v
-    raise ValueFault(f"expected numbers or quantities for {op}, found {describe(v)}")
+    raise ValueFault(f"expected numbers or quantities for {op}, found {describe(v, unit)}")
 
 
-def _common_dim(values, op: str) -> Dimension | None:
-    dims = {v.dim for v in values if isinstance(v, Quantity)}
-    if len(dims) > 1:
-        names = " and ".join(sorted(d.value for d in dims))
+# The dimension rules of the arithmetic, on dimensions alone (None: a plain
+# number), so that the checker (lama.llama.infer) applies the interpreter's
+# rules, with its messages, to values the text fixes only in dimension.
+
+
+def sum_dimension(dims, op: str) -> Dimension | None:
+    """The dimension of a sum (or a comparison) of terms of ``dims`` (None for a
+    plain term): the one dimension its quantities share."""
+    kinds = {d for d in dims if d is not None}
+    if len(kinds) > 1:
+        names = " and ".join(sorted(d.value for d in kinds))
         raise ValueFault(f"expected terms of one dimension for {op}, found {names}")
-    return dims.pop() if dims else None
+    return kinds.pop() if kinds else None
+
+
+def product_dimension(dims) -> Dimension | None:
+    """The dimension of a product of factors of ``dims`` (None for a plain one):
+    at most one with a unit, or a force and a length (a torque)."""
+    kinds = [d for d in dims if d is not None]
+    if len(kinds) > 1 and sorted(d.value for d in kinds) != ["force", "length"]:
+        raise ValueFault("expected at most one factor with a unit in *, or a force and a length (a torque), found "
+                         + " and ".join(d.value for d in kinds))
+    if len(kinds) > 1:
+        return Dimension.TORQUE
+    return kinds[0] if kinds else None
+
+
+def quotient_dimension(a: Dimension | None, b: Dimension | None, a_text: str, b_text: str) -> Dimension | None:
+    """The dimension of ``a / b`` (None for plain); ``a_text`` and ``b_text``
+    describe the operands for the messages."""
+    if b is None:
+        return a
+    if a is None:
+        raise ValueFault(f"expected a plain divisor for a plain dividend, found {b_text}")
+    if a is Dimension.TORQUE and b in (Dimension.LENGTH, Dimension.FORCE):
+        return Dimension.FORCE if b is Dimension.LENGTH else Dimension.LENGTH
+    if a is not b:
+        raise ValueFault(f"expected a divisor of the dividend's dimension, found {b_text} for {a_text}")
+    return None
+
+
+def _dim(v) -> Dimension | None:
+    return v.dim if isinstance(v, Quantity) else None
 
 
 def _lift(v, dim: Dimension, unit: str) -> float:
@@ -139,8 +192,8 @@ def _check_finite(x, op: str):
 
 def add(values, unit: str, subtract: bool = False):
     op = "-" if subtract else "+"
-    values = [_numeric(v, op) for v in values]
-    dim = _common_dim(values, op)
+    values = [numeric(v, op, unit) for v in values]
+    dim = sum_dimension([_dim(v) for v in values], op)
     if dim is None:
         if subtract and len(values) == 1:
             return -values[0]
@@ -157,38 +210,26 @@ def add(values, unit: str, subtract: bool = False):
     return Quantity(_check_finite(total, op), dim)
 
 
-def multiply(values):
+def multiply(values, unit: str | None = None):
     """The product: at most one factor with a unit, or a force and a length (a
     torque; a plain factor is then a plain number)."""
-    values = [_numeric(v, "*") for v in values]
-    dims = [v.dim for v in values if isinstance(v, Quantity)]
-    if len(dims) > 1 and sorted(d.value for d in dims) != ["force", "length"]:
-        raise ValueFault("expected at most one factor with a unit in *, or a force and a length (a torque), found "
-                         + " and ".join(d.value for d in dims))
+    values = [numeric(v, "*", unit) for v in values]
+    dim = product_dimension([_dim(v) for v in values])
     product = 1
     for v in values:
         product = product * (v.si if isinstance(v, Quantity) else v)
     product = _check_finite(product, "*")
-    if len(dims) > 1:
-        return Quantity(float(product), Dimension.TORQUE)
-    return Quantity(float(product), dims[0]) if dims else product
+    return product if dim is None else Quantity(float(product), dim)
 
 
 def divide(a, b, unit: str):
-    a, b = _numeric(a, "/"), _numeric(b, "/")
+    a, b = numeric(a, "/", unit), numeric(b, "/", unit)
+    dim = quotient_dimension(_dim(a), _dim(b), describe(a, unit), describe(b, unit))
     if isinstance(b, Quantity):
-        if not isinstance(a, Quantity):
-            raise ValueFault(f"expected a plain divisor for a plain dividend, found {describe(b)}")
-        if a.dim is Dimension.TORQUE and b.dim in (Dimension.LENGTH, Dimension.FORCE):
-            if b.si == 0:
-                raise ValueFault("expected a divisor other than 0")
-            other = Dimension.FORCE if b.dim is Dimension.LENGTH else Dimension.LENGTH
-            return Quantity(_check_finite(a.si / b.si, "/"), other)
-        if a.dim is not b.dim:
-            raise ValueFault(f"expected a divisor of the dividend's dimension, found {describe(b)} for {describe(a)}")
         if b.si == 0:
             raise ValueFault("expected a divisor other than 0")
-        return _check_finite(a.si / b.si, "/")
+        ratio = _check_finite(a.si / b.si, "/")
+        return ratio if dim is None else Quantity(ratio, dim)
     if b == 0:
         raise ValueFault("expected a divisor other than 0")
     if isinstance(a, Quantity):
@@ -202,8 +243,8 @@ def compare(op: str, a, b, unit: str) -> bool:
     if op == "=" and not (is_number(a) or isinstance(a, Quantity)) and not (is_number(b) or isinstance(b, Quantity)):
         if isinstance(a, (str, bool, Reff)) or isinstance(b, (str, bool, Reff)):
             return type(a) is type(b) and a == b
-    a, b = _numeric(a, op), _numeric(b, op)
-    dim = _common_dim([a, b], op)
+    a, b = numeric(a, op, unit), numeric(b, op, unit)
+    dim = sum_dimension([_dim(a), _dim(b)], op)
     x = _lift(a, dim, unit) if dim else a
     y = _lift(b, dim, unit) if dim else b
     if op == "<":
@@ -219,6 +260,12 @@ def compare(op: str, a, b, unit: str) -> bool:
 
 __all__ = [
     "Quantity",
+    "a_dimension",
+    "numeric",
+    "product_dimension",
+    "quantity_text",
+    "quotient_dimension",
+    "sum_dimension",
     "Reff",
     "ValueFault",
     "Vector",
