@@ -140,12 +140,13 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         self._clamped: set[str] = set()
         self._slipping: set[str] = set()
         self._calm: dict[str, int] = {}
-        self._clamp_welded: dict[str, float] = {}  # part -> the squeeze it was clamped with
+        self._clamp_welded: dict[str, float] = {}  # part -> the opening the jaws clamped it at
         self._trace: list[TickSample] = []
         self._setpoint = {a: true_start[a] for a in AXES}
         self._forces = Forces()
         self._settle_pending = False
         self._peak = dict.fromkeys(Forces.__slots__, 0.0)
+        self._settling = True
         self._start_grasps(true_world, true_start)
         self._check_clear()
         self._settle()
@@ -176,6 +177,7 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         self._part_geoms = {n: [i for i in range(md.ngeom) if self._geom_owner[i] == n] for n in self._world0.parts}
         self._part_mass = {n: float(md.body_mass[self._body[n]]) for n in self._world0.parts}
         self._meter = PenetrationMeter(md, self._world0, self._geom_owner)
+        self._index_jaws()
 
     def _check_clear(self) -> None:
         """The hand must start touching nothing but what it holds."""
@@ -195,8 +197,9 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
 
     def _settle(self) -> None:
         """Simulate the start for SETTLE_TIME, every axis holding and the start's
-        squeezes ramping up over SETTLE_RAMP; then the friction grasp lets go of
-        its welds and the penetration measured so far is forgotten."""
+        squeezes ramping up over SETTLE_RAMP, the start's welds holding (no slip
+        check while the squeezes ramp); then the friction grasp lets go of its
+        welds and the penetration measured so far is forgotten."""
         first = {a: self._setpoint[a] for a in self._squeeze_goal}
         ramp = max(1, int(round(SETTLE_RAMP / CONTROL_PERIOD)))
         for k in range(max(ramp, int(round(SETTLE_TIME / CONTROL_PERIOD)))):
@@ -204,6 +207,7 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
             for a, goal in self._squeeze_goal.items():
                 self._setpoint[a] = first[a] + u * (goal - first[a])
             self._tick()
+        self._settling = False
         if self._options.grasp == "friction":
             for name in self._held:
                 self._weld(name, False)

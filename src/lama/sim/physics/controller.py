@@ -51,7 +51,12 @@ ten physics steps a tick:
 - *TIME*: a motion during which no driven or complying axis has moved more than
   :data:`STALL_DISTANCE` (a rotation: :data:`STALL_ANGLE`) in the last
   :data:`STALL_TIME` seconds has stalled (a jam: the servos saturate against it
-  and no test trips) and is aborted (thesis V.3.2).  :data:`MAX_MOTION_TIME`
+  and no test trips) and is aborted (thesis V.3.2).  The clock runs while no
+  driven servo can push harder (each has arrived at its target or is
+  saturated): a grip's squeeze on what it already holds rises at its stiffness
+  times its speed (the grip 100 N/s, the vise 200 N/s at the guarded speed),
+  slower than STALL_TIME takes, and a tightening stalls at the servo's limit,
+  as docs/semantics.md 10 says, not part way.  :data:`MAX_MOTION_TIME`
   bounds any motion.
 
 Readings (the protocol's conventions: the force the manipulator exerts, table
@@ -150,7 +155,8 @@ def _over(forces: Forces, fields: tuple[str, ...], limit: float) -> bool:
 class _Drive:
     """A driven axis during a motion: its true target, its speed, the force it
     pushes to (None: a plain motion), and its set point's profile (velocity,
-    whether it has arrived)."""
+    whether it has arrived, whether its servo is saturated: the set point held
+    at :meth:`Controller._follow_limit` from the axis)."""
 
     axis: str
     target: float  # the true set point to reach
@@ -158,6 +164,13 @@ class _Drive:
     push: float | None
     v: float = 0.0
     arrived: bool = False
+    saturated: bool = False
+
+    @property
+    def building(self) -> bool:
+        """Whether its servo's force may still rise: the set point still travels
+        and is not held at the servo's saturation."""
+        return not self.arrived and not self.saturated
 
 
 class Controller:
@@ -195,8 +208,10 @@ class Controller:
     _forces: Forces
     _trace: list[TickSample]
     #: Whether the last motion stopped on a contact that relaxes at the next
-    #: motion's start (:meth:`_relax`).
+    #: motion's start (:meth:`_relax`); whether the start is settling (its
+    #: welds hold without slip checks).
     _settle_pending: bool
+    _settling: bool
 
     # --- a motion -------------------------------------------------------------------------------------
     def execute(self, command: MotionCommand) -> MotionResult:
@@ -236,10 +251,14 @@ class Controller:
         guarded = guard is not None or bool(comply) or any(dv.push is not None for dv in drives.values())
         for dv in drives.values():
             dv.speed = self._speed(dv.axis, guarded)
-            if dv.axis in ("G", "VG"):
-                # A grip's set point starts from where the fingers are (not from
-                # a squeezing set point inside the part).
-                self._setpoint[dv.axis] = self.true_position(dv.axis)
+            if dv.axis in GRIPS:
+                # An opening grip's set point starts from where the fingers are
+                # (not from a squeezing set point inside the part: it lets go); a
+                # closing one from where its servo already presses, so that the
+                # squeeze on what it holds rises from the squeeze it had (a
+                # tightening), not from nothing.
+                q = self.true_position(dv.axis)
+                self._setpoint[dv.axis] = min(self._setpoint[dv.axis], q) if dv.target < q else q
         moving = list(drives) + list(comply)
         stall_ticks = max(1, int(round(self._options.stall_time / CONTROL_PERIOD)))
         history: deque = deque(maxlen=stall_ticks + 1)
@@ -274,6 +293,11 @@ class Controller:
             if all(dv.arrived and self._at(dv) for dv in drives.values()):
                 termination = Termination.POSITION
                 break
+            if any(dv.building for dv in drives.values()):
+                # A servo still pushing harder is not stalled, however still its
+                # axis stands (a grip tightening on what it holds): the stall's
+                # clock runs from its saturation (docs/semantics.md 7, 10).
+                history.clear()
             history.append(np.array([self.true_position(a) for a in moving]))
             if len(history) > stall_ticks:
                 span = np.max(np.abs(history[-1] - history[0]) / scale)
@@ -377,8 +401,9 @@ class Controller:
             s += dv.v * dt
         actual = self.true_position(dv.axis)
         lim = self._follow_limit(dv.axis)
-        s = min(max(s, actual - lim), actual + lim)
-        self._setpoint[dv.axis] = s
+        held = min(max(s, actual - lim), actual + lim)
+        dv.saturated = held != s
+        self._setpoint[dv.axis] = held
 
     def _comply(self, axis: str, band: tuple[float, float], reading: Forces) -> None:
         """One tick of admittance: move the set point to bring the axis's signed
@@ -468,10 +493,11 @@ class Controller:
         mujoco.mj_step(self._model, self._data, nstep=self._nstep)
         self._time += self._nstep * self._model.opt.timestep
         self._tick_count += 1
-        if self._options.grasp == "weld" and self._held:
-            self._slip_check()
-        if self._clamp_welded:
-            self._clamp_slip_check()
+        if not self._settling:  # the start's welds hold while its squeezes ramp up
+            if self._options.grasp == "weld" and self._held:
+                self._slip_check()
+            if self._clamp_welded:
+                self._clamp_slip_check()
         every = self._options.penetration_every
         if every and self._tick_count % every == 0:
             self._meter.measure(self._data)
@@ -502,8 +528,6 @@ class Controller:
         w = self._true_wrench()
         g = self._squeeze("G")
         vg = self._squeeze("VG") if self._has_vise else 0.0
-        if self._clamp_welded:
-            vg = max(self._clamp_welded.values())
         vry = float(self._data.actuator_force[self._act["VRY"]]) if self._has_vise else 0.0
         w = w + np.array(self._start.sensor_bias)
         if self._options.sensor_noise:

@@ -27,11 +27,29 @@ The vise (:attr:`lama.sim.physics.PhysicsOptions.clamp`) holds the same two ways
 ``"weld"``: a clamped part is welded to the vise and its contacts with the vise
 are switched off (MuJoCo's cost is in those contacts: a block of nine convex
 pieces between two jaws makes some fifty, and welding it makes the simulation
-about three times faster), VGFORCE reads the squeeze it was clamped with, and it
-slips as the weld grasp does (``2 mu squeeze`` across the jaws' axis and that
-times :data:`CLAMP_TORSION_FRACTION` of the jaws' smaller side about it), after
-which the jaws' friction contacts, squeezing again, hold it for the rest of the
+about three times faster), and it slips as the weld grasp does (``2 mu
+squeeze`` across the jaws' axis and that times :data:`CLAMP_TORSION_FRACTION`
+of the jaws' smaller side about it, the squeeze being the jaws' servo's now),
+after which the jaws' friction contacts, squeezing, hold it for the rest of the
 clamp.  ``"friction"`` keeps the jaws' contacts all along.
+
+The jaws stay on what the weld clamps (docs/semantics.md 5: the jaws clamp it
+at its width).  With its contacts off nothing of the part would stop them, so
+while the vise holds a part by a weld the jaws' slide (VG1; the coupling holds
+VG2 to it) gets a stop where they clamped it: the lower end of its joint range
+is moved to there, with the model's contact impedance (:data:`lama.sim.mjcf.CONTACT_SOLREF`,
+:data:`lama.sim.mjcf.CONTACT_SOLIMP`: the welded part is rigid, and the pads'
+compliant skin is for contacts, which the weld switched off; HOLD_CELL's jaws
+sink 0.3 um into it at 20 N, and read 19.99 N, where the pads' skin would let
+them sink 3.7 um and read 19.85 N, as the friction clamp does), and put back
+when the last weld lets go (the jaws open, or the part slips).  The jaws' servo goes on squeezing against it as it squeezed the part:
+VGFORCE reads the servo's squeeze in both clamp models, so a closing VG motion
+on a clamped part (a tightening) raises the squeeze with the servo's push
+until a WHILE test, a WITH push or the emergency stop ends it (FORCE) or the
+servo saturates and the motion stalls (TIME), the jaws standing on the part;
+the clamp then holds with the squeeze it reached (a user trial found the jaws
+closing through a 0.6 in block they clamped, VG to 0 by POSITION, VGFORCE the
+stale squeeze of the clamp).
 
 The pads.  MuJoCo scales a contact's stiffness with the inertia it acts on, so
 at a constant impedance of 0.9999 (as every other contact's) a pad pressing on something heavy hardly sinks into it: the
@@ -64,7 +82,10 @@ A part held at the start (holder HAND in the World) is gripped with
 :attr:`lama.sim.physics.PhysicsOptions.grip_force`: the fingers are placed on it and the weld
 holds it for :data:`SETTLE_TIME` while the squeeze ramps up (in the friction
 model the weld is then released).  A part clamped at the start (holder VISE)
-is squeezed by the jaws with :attr:`lama.sim.physics.PhysicsOptions.clamp_force`.
+is squeezed by the jaws with :attr:`lama.sim.physics.PhysicsOptions.clamp_force`,
+ramped up the same way (in the weld model against the jaws' stop).  The welds'
+slip checks wait for the end of the settling: the squeezes they compare the
+load with are still ramping up.
 
 :class:`Holds` is the part of :class:`lama.sim.physics.PhysicsBackend` that
 runs these models on its MuJoCo state; :func:`held_width` places the fingers on
@@ -152,14 +173,22 @@ class Holds:
     _part_geoms: dict[str, list[int]]
     _part_mass: dict[str, float]
     _world0: World
+    _qadr: dict[str, int]
     #: The parts the hand holds, the vise clamps, that slip in the weld grasp
     #: (with their calm ticks since), and that the weld clamp holds (with the
-    #: squeeze they were clamped with).
+    #: opening the jaws clamped them at).
     _held: set[str]
     _clamped: set[str]
     _slipping: set[str]
     _calm: dict[str, int]
     _clamp_welded: dict[str, float]
+    #: The jaws' slide's joint (VG1), its own lower limit and limit impedance
+    #: (put back when the stop of the weld clamp goes), and whether the stop is on.
+    _jaw_joint: int
+    _jaw_range0: float
+    _jaw_solref0: np.ndarray
+    _jaw_solimp0: np.ndarray
+    _jaw_stopped: bool
     #: The squeezes the start's settling ramps up to, per grip axis.
     _squeeze_goal: dict[str, float]
 
@@ -184,29 +213,62 @@ class Holds:
         if clamped and self._has_vise:
             if self._options.clamp == "weld":
                 for name in clamped:
-                    self._clamp(name, True, self._options.clamp_force)
-            else:
-                self._squeeze_goal["VG"] = start["VG"] - self._options.clamp_force / mjcf.VG_KP
+                    self._clamp(name, True)
+            self._squeeze_goal["VG"] = start["VG"] - self._options.clamp_force / mjcf.VG_KP
             self._clamped.update(clamped)
         self._write_ctrl()
         mujoco.mj_forward(md, d)
 
-    def _clamp(self, name: str, on: bool, squeeze: float = 0.0) -> None:
-        """The weld clamp: weld ``name`` to the vise where it is and switch off its
-        contacts with the vise (or undo both)."""
+    def _clamp(self, name: str, on: bool) -> None:
+        """The weld clamp: weld ``name`` to the vise where it is, switch off its
+        contacts with the vise and stop the jaws where they are (or undo all
+        three; the stop goes with the last weld)."""
         md = self._model
         if on:
             self._weld(name, True, self._clamp_eq, self._body[mjcf.BODY_VISE])
-            self._clamp_welded[name] = squeeze
+            self._clamp_welded[name] = self.true_position("VG")
             for g in self._part_geoms[name]:
                 md.geom_contype[g] = mjcf.CLAMPED_CONTYPE
                 md.geom_conaffinity[g] = mjcf.CLAMPED_CONAFFINITY
+            self._stop_jaws(True)
         else:
             self._weld(name, False, self._clamp_eq)
             self._clamp_welded.pop(name, None)
             for g in self._part_geoms[name]:
                 md.geom_contype[g] = mjcf.CONTYPE
                 md.geom_conaffinity[g] = mjcf.CONAFFINITY
+            if not self._clamp_welded:
+                self._stop_jaws(False)
+
+    def _index_jaws(self) -> None:
+        """Find the jaws' slide and keep its own limit (for :meth:`_stop_jaws`)."""
+        md = self._model
+        self._jaw_stopped = False
+        if not self._has_vise:
+            return
+        j = md.joint("VG1").id
+        self._jaw_joint = j
+        self._jaw_range0 = float(md.jnt_range[j, 0])
+        self._jaw_solref0 = md.jnt_solref[j].copy()
+        self._jaw_solimp0 = md.jnt_solimp[j].copy()
+
+    def _stop_jaws(self, on: bool) -> None:
+        """The weld clamp's stop: the jaws' slide closes no further than where it
+        is now (the clamped part's place), as stiff as the model's contacts; or
+        its own limit back.  Opening is free either way."""
+        md, j = self._model, self._jaw_joint
+        if on:
+            if self._jaw_stopped:
+                return
+            md.jnt_range[j, 0] = float(self._data.qpos[self._qadr["VG1"]])
+            md.jnt_solref[j, :2] = mjcf.CONTACT_SOLREF
+            md.jnt_solimp[j, :3] = mjcf.CONTACT_SOLIMP
+            self._jaw_stopped = True
+        else:
+            md.jnt_range[j, 0] = self._jaw_range0
+            md.jnt_solref[j] = self._jaw_solref0
+            md.jnt_solimp[j] = self._jaw_solimp0
+            self._jaw_stopped = False
 
     def _weld(self, name: str, on: bool, table: Mapping[str, int] | None = None, body: int | None = None) -> None:
         """Switch the weld of ``name`` (to the HAND, or in ``table`` to ``body``) on
@@ -268,9 +330,8 @@ class Holds:
                     if name not in clamped and len(self._touching(name, self._jaw_geoms)) == 2:
                         clamped.add(name)
                         if self._options.clamp == "weld":
-                            self._clamp(name, True, squeeze)
-                            # The jaws hold where they are: the weld holds the part.
-                            self._setpoint["VG"] = self.true_position("VG")
+                            # The jaws stop where they are and go on squeezing.
+                            self._clamp(name, True)
             self._clamped = clamped
 
     def _release(self) -> None:
@@ -327,18 +388,19 @@ class Holds:
         return load, torque
 
     def _clamp_slip_check(self) -> None:
-        """The weld clamp model: beyond the jaws' friction the part slips; the jaws'
-        contacts then hold it by friction, squeezing as it was clamped."""
+        """The weld clamp model: beyond the jaws' friction at the servo's squeeze
+        the part slips; the jaws' contacts then hold it by friction, the servo
+        squeezing on."""
         d = self._data
         mu = mjcf.GRIP_FRICTION[0]
         v = self._world0.vise
         axis = d.xmat[self._body[mjcf.BODY_VISE]].reshape(3, 3)[:, 1]
-        for name, squeeze in list(self._clamp_welded.items()):
+        squeeze = max(self._squeeze("VG"), 0.0)
+        limit_f = 2.0 * mu * squeeze
+        limit_t = limit_f * CLAMP_TORSION_FRACTION * min(v.jaw_length, v.jaw_height)
+        for name in list(self._clamp_welded):
             load, torque = self._load(name, set())
-            limit_f = 2.0 * mu * squeeze
-            limit_t = limit_f * CLAMP_TORSION_FRACTION * min(v.jaw_length, v.jaw_height)
             across = load - (load @ axis) * axis
             twist = abs(float(torque @ axis))
             if float(np.linalg.norm(across)) > limit_f or twist > limit_t:
                 self._clamp(name, False)
-                self._setpoint["VG"] = self.true_position("VG") - squeeze / mjcf.VG_KP
