@@ -238,3 +238,24 @@ FREE_MOTION_STEP = 0.001 * INCH
 #: with and below the digits a message prints (CYLINDER_SAGITTA, 1 um, would
 #: report a 5 mm rod as 4.998 mm).  1e-9 costs ~30 s on the piston, 1e-8 ~0.5 s.
 START_WIDTH_SAGITTA = 1e-8
+
+# --- choosing strategies (lama.strategy.choose) -------------------------------
+
+#: A hole's axis is *horizontal* for a tilting strategy's PRE-REQ
+#: ``(HORIZONTAL HOLE)`` when it is within this angle (radians) of the table's
+#: plane: a tenth of DROP-INTO's 0.1 rad tilt (thesis fig. 5.3), so the tilt the
+#: Little Robot makes about its vertical R axis (IV.5) still tilts the peg
+#: against the hole's axis by at least nine tenths of itself.
+HORIZONTAL_AXIS_EPS = 0.01
+
+#: How far (metres) inside a hole's entry face the PRE-REQ ``(SURFACE-AROUND
+#: HOLE d)`` probes for material (a point that deep under the face, in the part's
+#: solid, is surface to slide on): 10 um, far above the convex pieces'
+#: 1 um sagitta (CYLINDER_SAGITTA) and far below any primitive a search slides on.
+SURFACE_PROBE_DEPTH = 1e-5
+
+#: The number of points on each ring around a hole's mouth the PRE-REQ
+#: ``(SURFACE-AROUND HOLE d)`` probes (at the rim plus d, and halfway): 32, one
+#: every 11.25 degrees, so no gap in the surface wider than a sixteenth of the
+#: ring's circumference goes unseen.
+SURFACE_PROBE_POINTS = 32
