@@ -6,7 +6,8 @@ read -> check -> run, one module a stage:
 - :mod:`lama.llama.reader`: text to a tree, every form's shape checked up front.
 - :mod:`lama.llama.printer`: a tree back to text (``read(print(p)) == p``).
 - :mod:`lama.llama.check`: functions, variables and the manipulator's axes,
-  before anything moves.
+  and (:mod:`lama.llama.infer`) the values the text fixes, before anything
+  moves.
 - :mod:`lama.llama.interpreter`: the project's own evaluator over a
   :class:`lama.sim.protocol.ManipulatorBackend`, with step, time and depth bounds.
 

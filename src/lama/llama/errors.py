@@ -4,18 +4,21 @@ LANGUAGE.md 9: exit code 2 means the input is wrong, 1 that the job ran and
 failed, "an ERROR raised by a program" included.  So:
 
 - :class:`LlamaSyntaxError` (a :class:`lama.errors.LamaUserError`): the text is
-  not a well-formed LLAMA program, or the program asks for something the
+  not a well-formed LLAMA program, the program asks for something the
   manipulator it is checked against lacks (an axis such as RX on the Little
-  Robot).  Raised by the reader and by :func:`lama.llama.check.check_program`,
-  before anything moves.  Exit 2.
+  Robot), or its text fixes a value that no run could use (a length as a
+  force's threshold, a complying limit below 0: :mod:`lama.llama.infer`).
+  Raised by the reader and by :func:`lama.llama.check.check_program`, before
+  anything moves, at the sub-form at fault.  Exit 2.
 - :class:`LlamaRuntimeError` (a :class:`lama.errors.LamaError`, *not* a user
-  error): the program ran and failed at a statement: a type error, an unbound
-  variable, a motion the manipulator refused.  Exit 1.  Its subclasses:
+  error): the program ran and failed at a statement: a type error in a value
+  only the run knows (a function's argument), an unbound variable, a motion
+  the manipulator refused.  Exit 1.  Its subclasses:
   :class:`ProgramError`, the program's own ``(ERROR "why")`` (thesis V.3.2),
   and :class:`LimitExceeded`, the step or simulated-time bound.
 
-Every runtime error carries the span of the statement it was executing and the
-motions made so far (``trace``), so a failed run points back to the source
+Every runtime error carries the span of the statement it was executing (or of
+its sub-form at fault: the amount, the threshold) and the motions made so far (``trace``), so a failed run points back to the source
 (STYLE.md: failure that carries its reasons).
 """
 

@@ -73,6 +73,9 @@ class Shape:
         return V.a_dimension(self.dim)
 
 
+#: How many variables deep a value is followed (A set from B set from C ...);
+#: beyond, it is not known (the check stays off Python's stack limit).
+MAX_CHAIN = 64
 _ARITHMETIC = frozenset(("+", "-", "*", "/"))
 _COMPARISONS = frozenset(("<", ">", "=", "<=", ">="))
 _KNOWN_PREDEFINED = {"PI": math.pi, "EMERGENCY-STOP": Shape(Dimension.FORCE)}
@@ -175,7 +178,8 @@ class _Checker:
         """What every binding of ``name`` gives (module notes)."""
         if name in self._variables:
             return self._variables[name]
-        if name in self.opaque or name in self._busy or (name in N.PREDEFINED and name not in _KNOWN_PREDEFINED):
+        if (name in self.opaque or name in self._busy or len(self._busy) >= MAX_CHAIN
+                or (name in N.PREDEFINED and name not in _KNOWN_PREDEFINED)):
             return None
         self._busy.add(name)
         try:
@@ -184,7 +188,8 @@ class _Checker:
         finally:
             self._busy.discard(name)
         known = _merge(candidates)
-        self._variables[name] = known
+        if not self._busy:  # a value found inside a chain cut short may be less than the whole
+            self._variables[name] = known
         return known
 
     def _call(self, node: T.Call):
@@ -374,4 +379,4 @@ def check_values(program: T.Program) -> None:
             checker.check(node)
 
 
-__all__ = ["Shape", "check_values"]
+__all__ = ["MAX_CHAIN", "Shape", "check_values"]

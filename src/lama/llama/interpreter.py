@@ -46,7 +46,14 @@ Semantics, where the thesis leaves a choice:
   (RFORCE and the other :data:`lama.llama.names.TORQUE_FORCES`) a torque in
   newton-metres (a plain number: N m under every UNITS), where a force stands
   for its torque at :data:`lama.units.TORQUE_LEVER`; GETHF of a torque yields
-  a torque (docs/semantics.md 9).
+  a torque (docs/semantics.md 9).  A test that reads a magnitude (WHILE's, a
+  WITH's bound on its own axis, a stop condition's but ``=``) takes a
+  threshold of at least 0.  The rules on thresholds are
+  :mod:`lama.llama.force_options`'s; the checker applies them before the run
+  where the text fixes the values (:mod:`lama.llama.infer`, exit 2), the
+  interpreter to the rest (exit 1), at the amount or threshold at fault.
+- Messages give values in the program's unit (lengths), radians, newtons and
+  newton-metres (:func:`lama.llama.values.describe`).
 - Every motion is bounded by EMERGENCY-STOP: the value of that variable when
   the motion starts (a force; :data:`DEFAULT_EMERGENCY_STOP` unless the
   program sets it), applied to the magnitude of every force reading, and at
