@@ -91,17 +91,7 @@ def test_a_guarded_tightening_stops_at_its_threshold_and_opening_lets_go(make):
     assert release.result.forces.vg == tol.near(0.0, tol.quiet)
 
 
-def backends(kinematic_fails: str):
-    """:data:`BACKENDS`, the kinematic one's case a strict xfail for ``kinematic_fails``
-    (as test_sim_semantics.py marks what that backend does not do yet)."""
-    return pytest.mark.parametrize("make", [
-        pytest.param(*p.values, id=p.id, marks=tuple(p.marks) + (
-            (pytest.mark.xfail(strict=True, reason=kinematic_fails),) if p.id == "kinematic" else ()))
-        for p in BACKENDS])
-
-
-@backends("the kinematic backend keeps the squeeze the clamp was made with (8 N) after a tightening "
-          "that ends at once (no travel): the next motion reads 8 N, not 15 N")
+@every_backend
 def test_after_a_tightening_the_clamp_holds_with_the_new_squeeze(make):
     # Clamped with 8 N, tightened to 15 N: the vise turns with the part at that
     # squeeze, which the turn reads at rest, and back.

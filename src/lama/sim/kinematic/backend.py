@@ -902,8 +902,9 @@ class KinematicBackend(ManipulatorViews):
         return self._between(scene, pushed, contacts, "HAND", ("FINGER-1", "FINGER-2"), (None, "HAND"))
 
     def _clamped(self, scene: Scene, pushed: Mapping[str, int], contacts: list[Contact]) -> list[str]:
-        """The free or held parts touching both jaws now."""
-        return self._between(scene, pushed, contacts, "VISE", ("FIXED-JAW", "MOVING-JAW"), (None, "HAND"))
+        """The free, held or already clamped parts touching both jaws now (a
+        tightening re-clamps what the vise holds, with the new squeeze)."""
+        return self._between(scene, pushed, contacts, "VISE", ("FIXED-JAW", "MOVING-JAW"), (None, "HAND", "VISE"))
 
     def _pushed_poses(self, pushed: Mapping[str, int], items: list[Item]) -> dict[str, Frame]:
         """Where each pushed part ended: its first piece's displacement (a turn and a
