@@ -143,3 +143,21 @@ def test_an_opening_left_out_is_the_full_one():
     assert "G at the MANIPULATOR's START (none given: fully open)" in e.message and e.message.endswith("found 1.5 in")
     e = refused(changed(" (OPENING 1.0)", ""))
     assert "the VISE's OPENING (none given: its MAX-OPENING)" in e.message and e.message.endswith("found 2 in")
+
+
+@pytest.mark.parametrize("backend", ["kinematic", "physics"])
+def test_every_backend_starts_from_a_start_lama_check_accepts(backend):
+    # The peg held by its shaft (its head wider than the fingers' opening hangs
+    # below them), and the cell's rod shifted off the fingers' centre by half the
+    # ACCURACY: both backends start there, the fingers on the part and never in it.
+    from lama.sim.registry import build_backend
+    from lama.sim.start import nominal_start
+
+    off = changed("(PLACE ROD (AT 3 2 2.3)", "(PLACE ROD (AT 3.0025 2 2.3)", CELL)
+    for text in ((DATA / "peg.lama").read_text(), off):
+        world = build(text)
+        held = next(n for n, p in world.parts.items() if p.holder == "HAND")
+        b = build_backend(backend, nominal_start(world))
+        assert held in b.held()
+        if backend == "physics":
+            assert b.forces().g > 0.0  # squeezed from the start

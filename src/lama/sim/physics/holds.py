@@ -100,8 +100,8 @@ from typing import TYPE_CHECKING, Mapping
 import mujoco
 import numpy as np
 
+from lama.constraints.start_state import extent_across
 from lama.errors import LamaModelError
-from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_z
 from lama.sim import mjcf
 from lama.sim.physics.constants import (
@@ -122,30 +122,27 @@ if TYPE_CHECKING:  # the backend's options, for the annotations
 def held_width(world: World, start: Mapping[str, float], manipulator: Manipulator) -> float | None:
     """The opening that places the fingers on the parts held at the start (holder
     HAND in ``world``, the hand at ``start``'s X Y Z R): their extent across the
-    fingers (their meshes', which MuJoCo collides); None when the hand holds
-    nothing.  The parts must lie between the pads, centred between the fingers
-    within :data:`~lama.sim.physics.constants.GRASP_CENTRE_TOL`, and fit the
-    hand's opening."""
+    fingers where the pads face them (:func:`lama.constraints.start_state.extent_across`,
+    the measure ``lama check`` holds the START's G to, on the pieces MuJoCo
+    collides); None when the hand holds nothing.  A part off the fingers' centre
+    (``lama check`` allows the ACCURACY) gets the opening that puts the nearer
+    finger on it and the other clear of it, never inside it."""
     held = [n for n, p in world.parts.items() if p.holder == "HAND"]
     if not held:
         return None
     hand = Frame(rot_z(start["R"]), (start["X"], start["Y"], start["Z"]), check=False)
-    inv = hand.inverse()
     m = manipulator
     _fx, fy, fz = m.finger
-    lo, hi = np.inf, -np.inf
-    for name in held:
-        placed = world.parts[name]
-        for pc in decompose(placed.part).pieces:
-            v = inv.apply(placed.pose.apply(pc.polyhedron.vertices))
-            lo, hi = min(lo, float(v[:, 0].min())), max(hi, float(v[:, 0].max()))
-            if v[:, 1].max() < -fy / 2 or v[:, 1].min() > fy / 2 or v[:, 2].max() < 0.0 or v[:, 2].min() > fz:
-                raise LamaModelError(f"expected {name}, held at the start, between the fingers' pads")
-    if abs(lo + hi) / 2.0 > GRASP_CENTRE_TOL:
+    extent = extent_across(world, held, hand, (-fy / 2.0, fy / 2.0), (0.0, fz))
+    if extent is None:
+        raise LamaModelError(f"expected {', '.join(held)}, held at the start, between the fingers' pads")
+    lo, hi = extent
+    off = (lo + hi) / 2.0
+    if abs(off) > m.accuracy + GRASP_CENTRE_TOL:
         raise LamaModelError(
-            f"expected the parts held at the start centred between the fingers, found them {(lo + hi) / 2:.3g} m "
-            "off centre along the hand's x")
-    width = hi - lo
+            f"expected the parts held at the start centred between the fingers within the ACCURACY "
+            f"({m.accuracy:.3g} m), found them {off:.3g} m off centre along the hand's x")
+    width = 2.0 * max(-lo, hi)
     if width > m.max_opening:
         raise LamaModelError(f"expected a held part narrower than the hand's opening, found {width:.4g} m")
     return width
