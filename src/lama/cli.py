@@ -449,6 +449,72 @@ def cmd_demo(args) -> int:
     return EXIT_OK if pick.get("ok") else EXIT_FAILED
 
 
+def cmd_view(args) -> int:
+    """One self-contained HTML page of a cell, a plan or a parts file (lama.view)."""
+    from lama.constraints.placement import build_world
+    from lama.read.model import load
+    from lama.view.build import view_page, view_scene
+    from lama.view.trace import read_trace
+
+    inputs = [args.file] + [f for f in (args.trace, args.program) if f]
+    for f in inputs:
+        _readable(f)
+    _writable(args.output)
+    _not_an_input(args.output, "-o", *inputs)
+    model = load(args.file)
+    world = None
+    if model.cell is not None:
+        world, _ = build_world(model.cell, dict(model.parts))
+    elif args.grasp or args.path:
+        raise LamaUserError(f"expected a work cell in {args.file} for --grasp or --path, found only parts")
+    trace = read_trace(args.trace) if args.trace else None
+    if args.program:
+        from lama.llama import read_file
+
+        read_file(args.program)  # a program that does not read is refused at its place
+    paths = ()
+    if args.path:
+        if args.to is None:
+            raise LamaUserError("expected --to with --path (where the part goes), found --path alone")
+        paths = ((args.path.upper(), _pose_argument(args.to, args.angles, model.unit)),)
+    elif args.to is not None or args.angles is not None:
+        raise LamaUserError("expected --path PART with --to and --angles, found no --path")
+    scene = view_scene(model, world, Path(args.file).name, trace=trace, program_path=args.program,
+                       grasps=tuple(g.upper() for g in args.grasp or ()), paths=paths)
+    page = view_page(scene)
+    try:
+        Path(args.output).write_text(page, encoding="utf-8")
+    except OSError as e:
+        raise LamaUserError(f"expected a writable output file, found {args.output}: {e.strerror or e}") from None
+    doc = {"file": str(args.file), "output": str(args.output), "bytes": len(page.encode("utf-8")),
+           "solids": [s["name"] for s in scene["solids"]] + (["HAND"] if scene["hand"] else []),
+           "grasps": [{"part": g["part"], "chosen": g["chosen"]} for g in scene["grasps"]],
+           "paths": [{"part": p["part"], "ok": p["ok"], "legs": [leg["label"] for leg in p["legs"]]} for p in scene["paths"]],
+           "trace": None if trace is None else {"motions": len(trace.motions), "samples": len(trace.samples),
+                                                "duration_s": trace.duration}}
+    text = (f"wrote {args.output}: {', '.join(doc['solids'])} ({doc['bytes'] / 1e6:.2f} MB)"
+            + ("" if trace is None else f"; a replay of {len(trace.motions)} motions, {trace.duration:.3g} s simulated"))
+    _emit(args, doc, text)
+    return EXIT_OK
+
+
+def cmd_plot(args) -> int:
+    """Forces, torques and displacements over a run's trace (lama.view.plot)."""
+    from lama.view.plot import write_forces_plot
+    from lama.view.trace import read_trace
+
+    _readable(args.trace)
+    _writable(args.output)
+    _not_an_input(args.output, "-o", args.trace)
+    if Path(args.output).suffix.lower() not in (".svg", ".png", ".pdf"):
+        raise LamaUserError(f"expected an output file ending in .svg, .png or .pdf, found {Path(args.output).name}")
+    trace = read_trace(args.trace)
+    spans = write_forces_plot(trace, args.output)
+    doc = {"trace": str(args.trace), "output": str(args.output), "motions": spans, "duration_s": trace.duration}
+    _emit(args, doc, f"wrote {args.output}: {spans} motions over {trace.duration:.3g} s simulated")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="lama",
@@ -520,6 +586,26 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("-o", "--output", required=True, help="output file; the suffix picks the format")
     e.add_argument("--json", action="store_true", help="print one JSON document")
     e.set_defaults(func=cmd_export)
+
+    vw = sub.add_parser("view", help="write one self-contained HTML page of a cell, a plan or a parts file "
+                                     "(with a run's trace to replay)")
+    vw.add_argument("file", metavar="FILE")
+    vw.add_argument("--trace", metavar="RUN.jsonl", help="a trace of lama run --trace to replay on a timeline")
+    vw.add_argument("--program", metavar="P.llama", help="the LLAMA program, shown with the statement being run")
+    vw.add_argument("--grasp", action="append", metavar="PART", help="show PART's chosen grasp and its legal range (repeatable)")
+    vw.add_argument("--path", metavar="PART", help="show PART's planned pick and place (with --to, --angles)")
+    vw.add_argument("--to", metavar="'X Y Z'", help="where --path's part goes, in the cell's unit")
+    vw.add_argument("--angles", metavar="'AX AY AZ'", help="--path's goal angles (radians, or (DEGREES ...))")
+    vw.add_argument("-o", "--output", required=True, help="the .html page to write")
+    vw.add_argument("--json", action="store_true", help="print one JSON document")
+    vw.set_defaults(func=cmd_view)
+
+    pl = sub.add_parser("plot", help="plot a trace's forces, torques and displacements over time "
+                                     "(needs lama-assembly[plots])")
+    pl.add_argument("trace", metavar="TRACE")
+    pl.add_argument("-o", "--output", required=True, help="output file (.svg, .png, .pdf)")
+    pl.add_argument("--json", action="store_true", help="print one JSON document")
+    pl.set_defaults(func=cmd_plot)
     return p
 
 
