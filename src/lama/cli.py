@@ -479,7 +479,7 @@ def cmd_view(args) -> int:
         paths = ((args.path.upper(), _pose_argument(args.to, args.angles, model.unit)),)
     elif args.to is not None or args.angles is not None:
         raise LamaUserError("expected --path PART with --to and --angles, found no --path")
-    scene = view_scene(model, world, Path(args.file).name, trace=trace, program_path=args.program,
+    scene = view_scene(model, world, str(args.file), trace=trace, program_path=args.program,
                        grasps=tuple(g.upper() for g in args.grasp or ()), paths=paths)
     page = view_page(scene)
     try:
