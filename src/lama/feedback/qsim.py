@@ -185,18 +185,39 @@ def _moving_pieces(start: MotionStart, turn: bool) -> list[_PieceRanges]:
         ranges = Ranges(position=(u.position,) * 3, angles=(u.tilt, u.tilt, u.angle))
         frame = Frame(hand_axes, placed.pose.translation, check=False)
         solid = Solid.from_part(placed.part, placed.pose, name=name)
+        boxes = [(hand_axes, ranges.position)]
+        if start.grasp_range > 0.0:
+            gframe = _frame_with_x(hand_axes @ grasp, placed.pose.translation)
+            boxes.append((gframe.rotation, (start.grasp_range, 0.0, 0.0)))
+        boxes.append((table_axes, hand_error.position))
         for pc in solid.pieces:
-            inner = interaction_volume([pc.outer], ranges, frame)
-            boxes = [(hand_axes, ranges.position)]
-            if start.grasp_range > 0.0:
-                gframe = _frame_with_x(hand_axes @ grasp, placed.pose.translation)
-                inner = position_volume(inner, (start.grasp_range, 0.0, 0.0), gframe)
-                boxes.append((gframe.rotation, (start.grasp_range, 0.0, 0.0)))
-            outer = position_volume(inner, hand_error.position)
-            boxes.append((table_axes, hand_error.position))
+            turned = interaction_volume([pc.outer], Ranges(angles=ranges.angles), frame)
+            outer = _minkowski_boxes(turned, boxes)
             turns = _turns(pc.polyhedron, placed.pose.translation, hand_axes, ranges.angles)
             core = _core(_core_source(pc), _Erosion(turns, tuple(boxes)))
             out.append(_ranges(name, pc.label, pc, outer, core))
+    return out
+
+
+def _minkowski_boxes(pieces, boxes) -> tuple[ConvexPolyhedron, ...]:
+    """``pieces`` swept over the sum of the boxes (each ``(axes, half-widths)``),
+    exact (:func:`lama.spatial.interaction.position_volume`, one hull per
+    piece for every box whose axes are the table's up to order and sign, which
+    add into one table-aligned box)."""
+    aligned = np.zeros(3)
+    rest = []
+    for axes, half in boxes:
+        a = np.abs(np.asarray(axes))
+        if np.allclose(a @ a.T, np.eye(3)) and np.allclose(np.sort(a, axis=1)[:, :2], 0.0):
+            aligned += a @ np.asarray(half)
+        else:
+            rest.append((axes, half))
+    out = tuple(pieces)
+    for axes, half in rest:
+        if any(half):
+            out = position_volume(out, half, Frame(np.asarray(axes), np.zeros(3), check=False))
+    if aligned.any():
+        out = position_volume(out, tuple(float(v) for v in aligned))
     return out
 
 
