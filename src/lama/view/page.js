@@ -69,7 +69,7 @@ for (const s of scene0.solids) {
   pickables.push(mesh);
   if (s.uncertainty) {
     const ghost = new THREE.Mesh(geometry(s.uncertainty), new THREE.MeshStandardMaterial({
-      color: s.colour, transparent: true, opacity: 0.28, depthWrite: false, flatShading: true }));
+      color: s.colour, transparent: true, opacity: 0.35, depthWrite: false, flatShading: true }));
     ghost.visible = false;
     ghost.name = `${s.name} (interaction volume)`;
     scene.add(ghost);
@@ -138,10 +138,11 @@ for (const p of scene0.paths) {
   }
 }
 
-// --- the camera: looking at the parts, the vise and the obstacles ---------------------
+// --- the camera: looking at the movable parts (else the fixtures) ---------------------
 function fitCamera() {
   const box = new THREE.Box3();
-  for (const s of scene0.solids) if (s.kind !== 'table') box.expandByObject(solids[s.name]);
+  for (const s of scene0.solids) if (s.kind === 'part') box.expandByObject(solids[s.name]);
+  if (box.isEmpty()) for (const s of scene0.solids) if (s.kind !== 'table') box.expandByObject(solids[s.name]);
   if (box.isEmpty()) box.expandByObject(scene);
   const centre = box.getCenter(new THREE.Vector3());
   const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 1e-3);
@@ -350,7 +351,13 @@ window.lama = {
   pick,
   poses,
   setIdColours,
-  toggle: (key, on) => { for (const o of overlays[key] || []) o.visible = on; render(); return (overlays[key] || []).length; },
+  toggle: (key, on) => {
+    for (const o of overlays[key] || []) o.visible = on;
+    const box = document.getElementById(`lama-toggle-${key}`);
+    if (box) box.checked = on;
+    render();
+    return (overlays[key] || []).length;
+  },
   viewProjection: () => { camera.updateMatrixWorld(true); return Array.from(new THREE.Matrix4().multiplyMatrices(
     camera.projectionMatrix, camera.matrixWorldInverse).elements); },
   size: () => [renderer.domElement.width, renderer.domElement.height],
