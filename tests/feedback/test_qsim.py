@@ -127,7 +127,7 @@ def test_turn_brings_the_bar_into_the_post():
     assert c.pair == ("BAR", "BAR-BODY", "POST", "POST-BODY") and c.unavoidable
     d = [s.displacement for s in stops]
     assert c.earliest <= min(d) and max(d) <= c.latest < 0.8
-    assert c.unit if False else motion.unit == "rad"
+    assert motion.unit == "rad"
     # The other way the bar meets nothing.
     free = contact_history(start, HandMotion.turn(-0.8))
     assert free.free and free.stop == pytest.approx(0.8)
