@@ -24,6 +24,8 @@ from lama.geometry.links import LinkRelation, solve_link
 from lama.geometry.parts import Part, Resolved, resolve
 from lama.geometry.primitives import Cylinder, Primitive
 from lama.constraints.cellspec import CellSpec
+from lama.strategy.plan import Decision, Plan
+from lama.strategy.tree import Strategy
 from lama.spatial.world import Manipulator, Table, World
 from lama.tolerances import LENGTH_EPS
 from lama.read.limits import MAX_INCLUDE_DEPTH
@@ -69,6 +71,11 @@ class Model:
     files: tuple[str, ...]
     part_spans: Mapping[str, SourceSpan | None] = field(default_factory=dict)
     cell: CellSpec | None = None
+    #: The STRATEGY forms read (not the shipped library's), by name, in order
+    #: (lama.read.strategy); the ASSEMBLY plans (lama.read.plan); the DECIDE forms.
+    strategies: Mapping[str, Strategy] = field(default_factory=dict)
+    assemblies: Mapping[str, Plan] = field(default_factory=dict)
+    decisions: tuple[Decision, ...] = ()
 
     def part(self, name: str) -> Part:
         try:
@@ -139,6 +146,13 @@ class _Builder:
         self.main_unit: str | None = None
         self.cell: dict = {}  # the work cell's forms (lama.read.cell)
         self.cell_seen: dict[str, SourceSpan | None] = {}
+        # Plans and strategies (lama.read.plan, lama.read.strategy).
+        self.strategies: dict[str, Strategy] = {}
+        self.assemblies: dict[str, Plan] = {}
+        self.decisions: list[Decision] = []
+        #: Checks a form's handler leaves for :meth:`finish`, run first, in order
+        #: (each strategy's expansion once every strategy is read).
+        self.finishers: list[Callable[["_Builder"], None]] = []
 
     def check_new_name(self, name: str, node: Node) -> None:
         """Raise unless ``name`` is not yet an object, part or obstacle."""
@@ -282,6 +296,8 @@ class _Builder:
 
     # --- finish -----------------------------------------------------------------
     def finish(self) -> Model:
+        for check in self.finishers:
+            check(self)
         for name in list(self.symbolic):
             self.solve_symbolic(name)
         loose = [o for o in self.objects.values() if o.name not in self.member_of]
@@ -329,6 +345,9 @@ class _Builder:
             files=tuple(self.files),
             part_spans=MappingProxyType(dict(self.part_spans)),
             cell=cell,
+            strategies=MappingProxyType(dict(self.strategies)),
+            assemblies=MappingProxyType(dict(self.assemblies)),
+            decisions=tuple(self.decisions),
         )
 
     def _check_start(self) -> None:

@@ -26,13 +26,13 @@ from lama.errors import LamaUserError
 from lama.geometry.frame import Frame
 from lama.geometry.parts import MATERIAL_DENSITY, DEFAULT_DENSITY, Part, PartObject, resolve
 from lama.geometry.primitives import Cuboid, Cylinder, Primitive
-from lama.read import cell
+from lama.read import cell, plan, strategy
 from lama.read.builder import FormHandler, LinkDef, Model, ObjectDef, _Builder, _err, _symbol
 from lama.read.limits import ANGLE, COORDINATE, DENSITY, SIZE
 from lama.read.sexpr import FeaturePath, Node, SList, parse, to_text
 from lama.read.values import checked, checked_vector, read_sides
 
-__all__ = ["FORMS", "LinkDef", "Model", "ObjectDef", "load", "loads"]
+__all__ = ["FORMS", "LinkDef", "Model", "ObjectDef", "load", "load_plan", "loads"]
 
 PRIMITIVE_TYPES = ("RECT", "CYL", "RECT-HOLE", "CYL-HOLE")
 _TYPE_PROPERTIES = {
@@ -276,7 +276,9 @@ def _alias(b: _Builder, node: SList) -> None:
 
 
 #: Every form of a ``.lama`` file and the function that reads it (INCLUDE and
-#: UNITS are the builder's own): the parts (LANGUAGE.md 3) and the cell (4-5).
+#: UNITS are the builder's own): the parts (LANGUAGE.md 3), the cell (4-5),
+#: plans and decisions (6; :mod:`lama.read.plan`) and strategies (7;
+#: :mod:`lama.read.strategy`).
 FORMS: Mapping[str, FormHandler] = MappingProxyType({
     "OBJECT": _object,
     "LINK": _link,
@@ -288,6 +290,9 @@ FORMS: Mapping[str, FormHandler] = MappingProxyType({
     "VISE": cell.read_vise,
     "OBSTACLE": cell.read_obstacle,
     "PLACE": cell.read_place,
+    "STRATEGY": strategy.read_strategy_form,
+    "ASSEMBLY": plan.read_assembly,
+    "DECIDE": plan.read_decide,
 })
 
 
@@ -310,3 +315,11 @@ def loads(text: str, file: str = "<string>") -> Model:
     b.read_forms(nodes, Path(file))
     b.reading.pop()
     return b.finish()
+
+
+def load_plan(path: str | os.PathLike, name: str | None = None):
+    """``(plan, model)``: the ASSEMBLY ``name`` (or the only one) of the file at
+    ``path`` and everything it INCLUDEs (its cell, its strategies), read
+    (:func:`lama.read.plan.plan_of`)."""
+    model = load(path)
+    return plan.plan_of(model, name), model
