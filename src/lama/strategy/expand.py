@@ -211,6 +211,12 @@ class _Expander:
                 raise _err(f"expected a feature path, found {a!r}", rel.span)
 
     def check_expr(self, s: Strategy, e: Expr, prereq: bool = False) -> Expr:
+        if prereq and isinstance(e, (Parameter, Reading, Var)):
+            raise _err(
+                f"expected a PRE-REQ to compare measures of the cell and numbers, found {e.name}, which is known "
+                "only when the strategy runs",
+                e.span,
+            )
         if isinstance(e, (Quantity, Parameter, Reading)):
             return e
         if isinstance(e, Var):
