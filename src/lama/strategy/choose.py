@@ -16,15 +16,16 @@ The measures, for a peg and a hole (their true solids, at their nominal poses):
   RECT-HOLE's faces) just beyond which there is no material of its part,
   the one facing the peg when there are several; the hole's axis is the
   mouth's normal;
-- CLEARANCE: the narrowest gap between the hole's and the peg's cross-sections
-  across that axis (support functions in 64 directions: exact for a cylinder
-  in a round hole, a radial clearance);
+- CLEARANCE: the narrowest gap between the hole's cross-section (its mouth:
+  a disc, a rectangle) and the peg's, centred on one axis -- a cylinder's
+  disc, the best of a cuboid's three sections (turned the better way about
+  the axis): a radial clearance;
 - LATERAL-ERROR: the largest offset of the peg's axis from the hole's the cell
   allows -- the hand's ACCURACY, plus, for the peg's part and the hole's,
   sqrt(2) times its UNCERTAINTY POSITION (per table axis) and its ANGLE and
   TILT times the distance from its origin to the far rim of the mouth (or of
   the peg's leading end): a bound, not an estimate;
-- RADIUS: a cylinder's radius, else the smallest half-width across the axis;
+- RADIUS: a disc's radius, else the smaller half-width of the section;
 - WIDTH: the smallest extent of a part's bounds in its own frame.
 
 HORIZONTAL holds when the mouth's normal lies within
@@ -60,7 +61,7 @@ from lama.strategy.tree import (
 from lama.tolerances import HORIZONTAL_AXIS_EPS, LENGTH_EPS, SURFACE_PROBE_DEPTH, SURFACE_PROBE_POINTS
 from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION
 
-#: Directions about a hole's axis the clearance is measured in.
+#: Directions about a hole's axis the rims and the surface around it are measured in.
 _CLEARANCE_DIRECTIONS = 64
 
 
@@ -91,10 +92,42 @@ class Solid:
 @dataclass(frozen=True)
 class Mouth:
     """A hole's entry face in the world: its centre and outward normal (the
-    hole's axis, pointing out of the hole)."""
+    hole's axis, pointing out of the hole), and its cross-section: a disc's
+    ``radius``, or a rectangle's ``half`` widths."""
 
     centre: np.ndarray
     normal: np.ndarray
+    radius: float = 0.0
+    half: tuple[float, float] = (0.0, 0.0)
+
+
+#: A cross-section across an axis: ("round", (r, r)) or ("rect", (h1, h2)).
+Section = tuple[str, tuple[float, float]]
+
+
+def hole_section(m: Mouth) -> Section:
+    return ("round", (m.radius, m.radius)) if m.radius > 0 else ("rect", (float(m.half[0]), float(m.half[1])))
+
+
+def peg_sections(s: Solid) -> list[Section]:
+    """The cross-sections a peg may present to a hole: a cylinder's disc; each
+    of a cuboid's three (it may be turned to go in any way)."""
+    p = s.primitive
+    if isinstance(p, Cylinder):
+        return [("round", (p.radius, p.radius))]
+    hx, hy, hz = (float(v) for v in p.half)
+    return [("rect", (hy, hz)), ("rect", (hx, hz)), ("rect", (hx, hy))]
+
+
+def fit(peg: Section, hole: Section) -> float:
+    """The narrowest gap between a peg's cross-section and a hole's, the two
+    centred (and a cuboid turned to the better of its two ways about the axis)."""
+    (pk, (p1, p2)), (hk, (h1, h2)) = peg, hole
+    if hk == "round":
+        return h1 - (p1 if pk == "round" else math.hypot(p1, p2))
+    if pk == "round":
+        return min(h1, h2) - p1
+    return max(min(h1 - p1, h2 - p2), min(h1 - p2, h2 - p1))
 
 
 def solid(world: World, ref: Ref) -> Solid:
@@ -141,7 +174,8 @@ def mouth(world: World, hole: Solid, toward: np.ndarray | None = None) -> Mouth:
         f = open_faces[0]
     else:
         f = max(open_faces, key=lambda f: float(np.dot(f.normal, toward - f.center)))
-    return Mouth(np.asarray(f.center, dtype=float), np.asarray(f.normal, dtype=float))
+    return Mouth(np.asarray(f.center, dtype=float), np.asarray(f.normal, dtype=float), float(f.radius),
+                 (float(f.half_extent[0]), float(f.half_extent[1])))
 
 
 def _lateral(axis: np.ndarray) -> list[np.ndarray]:
@@ -173,20 +207,25 @@ class _Context:
             return self.mouth_of(self.hole_name).normal
         return None
 
+    def best_section(self, peg: str) -> Section:
+        """The peg's cross-section that fits the step's hole best (or its first)."""
+        sections = peg_sections(self.solids[peg])
+        if self.hole_name not in self.solids:
+            return sections[0]
+        h = hole_section(self.mouth_of(self.hole_name))
+        return max(sections, key=lambda sec: fit(sec, h))
+
     def radius(self, arg: str) -> float:
         s = self.solids[arg]
-        axis = self.axis()
-        if isinstance(s.primitive, Cylinder) and (axis is None or abs(float(np.dot(s.frame.axis(2), axis))) > 1 - 1e-9):
-            return s.primitive.radius
-        if axis is None:
-            p = s.primitive
-            return float(min(p.half)) if isinstance(p, Cuboid) else p.radius
-        return min(s.support(d) for d in _lateral(axis))
+        if s.primitive.negative:
+            kind, (a, b) = hole_section(self.mouth_of(arg))
+        else:
+            kind, (a, b) = self.best_section(arg)
+        return min(a, b)
 
     def clearance(self, peg: str, hole: str) -> float:
-        axis = self.mouth_of(hole).normal
-        p, h = self.solids[peg], self.solids[hole]
-        return min(h.support(d) - p.support(d) for d in _lateral(axis))
+        h = hole_section(self.mouth_of(hole))
+        return max(fit(sec, h) for sec in peg_sections(self.solids[peg]))
 
     def lateral_error(self, peg: str, hole: str) -> float:
         w = self.world
@@ -324,7 +363,8 @@ def _surface_around(ctx: _Context, hole: str, d: float) -> tuple[bool, str]:
     h = ctx.solids[hole]
     pts, dirs = [], []
     for u in _lateral(m.normal)[:: max(1, _CLEARANCE_DIRECTIONS // SURFACE_PROBE_POINTS)]:
-        rim = h.support(u)
+        # The bore as the solids have it: a CYL-HOLE's circumscribed n-gon (LANGUAGE.md 3).
+        rim = h.primitive.polygon_radius if isinstance(h.primitive, Cylinder) else h.support(u)
         for rho in (rim + d / 2.0, rim + d):
             pts.append(m.centre - m.normal * SURFACE_PROBE_DEPTH + u * rho)
             dirs.append(u)
