@@ -322,6 +322,7 @@ class _Term:
     note: str = ""
     support: bool = False
     boxes: list = field(default_factory=list)  # legal-origin boxes met, over every theta
+    cache: list | None = None  # the ranges' inverse frames (_range_rings)
 
     @property
     def inner(self) -> bool:
@@ -392,16 +393,25 @@ def _range_rings(term: _Term, rotation: np.ndarray, height: float, frame_box: li
     """The convex polygons of the part origin's legal (x, y) under a range term
     at one orientation (empty: none)."""
     out = []
-    pose0 = Frame(rotation, (0.0, 0.0, height), check=False)
-    for r in term.ranges.ranges:
-        if r.is_empty:
-            continue
+    if term.cache is None:
+        # Each range's inverse frames, once (PoseRange.parameters, unrolled).
+        term.cache = [(r, r.base.rotation.T, r.base.rotation.T @ r.base.translation, r.local.rotation.T,
+                       -(r.local.rotation.T @ r.local.translation)) for r in term.ranges.ranges if not r.is_empty]
+    t0 = np.array([0.0, 0.0, height])
+    for r, bt, bo, lt, lo in term.cache:
+        # m = base^-1 @ pose0 @ local^-1
+        rot = bt @ rotation @ lt
+        p0 = bt @ (rotation @ lo + t0) - bo
         if not r.free:
-            _, theta, tilt = r.parameters(pose0)
+            if r.spin:
+                tilt = abs(math.asin(max(-1.0, min(1.0, float(rot[2, 0])))))
+                theta = math.atan2(rot[1, 0], rot[0, 0]) % (2.0 * math.pi)
+            else:
+                tilt = math.acos(max(-1.0, min(1.0, float(rot[2, 2]))))
+                theta = math.atan2(rot[1, 0] - rot[0, 1], rot[0, 0] + rot[1, 1]) % (2.0 * math.pi)
             if tilt > r.tilt + RELATION_ANGLE_EPS or not _angle_ok(r.angles, theta):
                 continue
-        p0 = (r.base.inverse() @ pose0 @ r.local.inverse()).translation
-        m = r.base.rotation.T[:, :2]
+        m = bt[:, :2]
         for box in r.positions.boxes:
             ring = _slab(frame_box, p0, m, np.asarray(box.lo), np.asarray(box.hi))
             if ring is not None:
