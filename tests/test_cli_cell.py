@@ -168,3 +168,20 @@ def test_a_job_that_fails_answers_json_with_the_failure(tmp_path):
     assert r.returncode == 1
     doc = json.loads(r.stdout)
     assert doc["ok"] is False and doc["command"] == "query" and doc["error"]["kind"] == "NoPlacement"
+
+
+def test_lama_check_checks_a_plan_against_its_cell(tmp_path):
+    # The shipped Inoue plan passes; a GRASP of the pin the cell already puts in
+    # the hand is refused at that step, exit 2.
+    ok = lama("check", "examples/inoue/plan.lama", "--json")
+    assert ok.returncode == 0, ok.stderr
+    assert json.loads(ok.stdout)["assemblies"] == {"PIN-INTO-BLOCK": 1}
+    text = (ROOT / "examples" / "inoue" / "plan.lama").read_text()
+    text = text.replace('(INCLUDE "cell.lama")', f'(INCLUDE "{ROOT / "examples" / "inoue" / "cell.lama"}")')
+    text = text.replace("(INSERT OBJ1:", "(GRASP OBJ: [PIN])\n  (INSERT OBJ1:")
+    bad = tmp_path / "bad-plan.lama"
+    bad.write_text(text)
+    r = lama("check", str(bad))
+    line = next(i for i, t in enumerate(text.splitlines(), 1) if "(GRASP OBJ: [PIN])" in t)
+    assert r.returncode == 2
+    assert f"bad-plan.lama:{line}:" in r.stderr and "already held by the HAND" in r.stderr

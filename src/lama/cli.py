@@ -66,6 +66,12 @@ def cmd_check(args) -> int:
                 failed = e
                 break
             doc["cell"] = cell_summary(world, reports, model.unit)
+            if model.assemblies:  # a plan: every step can start, given the steps before it
+                from lama.strategy.check import check_plan
+
+                for plan in model.assemblies.values():
+                    check_plan(plan, world)
+                doc["assemblies"] = {name: len(plan.steps) for name, plan in model.assemblies.items()}
         doc["ok"] = True
         docs.append(doc)
     document = docs[0] if len(docs) == 1 else {"ok": failed is None, "files": docs}
@@ -239,7 +245,55 @@ class _TraceWriter:
             "displacements": {a: (v if a in ROTATIONS + VISE_ROTATIONS else length_from_si(v, unit)) for a, v in rec.displacements.items()},
             "forces": {"x": f.x, "y": f.y, "z": f.z, "rx": f.rx, "ry": f.ry, "rz": f.rz, "g": f.g, "vg": f.vg},
             "duration_s": rec.result.duration,
+            "thresholds": self._thresholds(rec.command),
         })
+
+    @staticmethod
+    def _thresholds(command) -> dict:
+        """The force and torque limits a motion ran under (N, N*m), by the reading
+        they bound (``x y z rx ry rz g vg vry``): the magnitudes its WHILE tests,
+        its WITH pushes, force limits and held forces name (a number, or a
+        sorted list where one reading has several), and ``emergency``: the
+        emergency stop on the forces and on the torques."""
+        import math
+
+        from lama.sim.protocol import AXIS_FIELD, FORCE_FIELDS, thresholds
+
+        found: dict[str, set] = {}
+        for m in command.motions:
+            if m.guard is not None:
+                for t in thresholds(m.guard):
+                    found.setdefault(FORCE_FIELDS[t.force], set()).add(float(t.threshold))
+            if m.push is not None:
+                found.setdefault(AXIS_FIELD[m.axis], set()).add(abs(float(m.push)))
+        bounds = [(a, f) for a, f in command.comply.items()]
+        bounds += [(a, b) for a, r in command.comply_range.items() for b in r]
+        for axis, b in bounds:
+            if b != 0.0 and math.isfinite(b):
+                found.setdefault(AXIS_FIELD[axis], set()).add(abs(float(b)))
+        out: dict = {k: (min(v) if len(v) == 1 else sorted(v)) for k, v in sorted(found.items())}
+        out["emergency"] = {"force": command.emergency_stop, "torque": command.torque_bound}
+        return out
+
+    def sample(self, rec) -> None:
+        """One pose sample (lama.llama.interpreter.SampleRecord): the simulated time,
+        the statement, every solid's frame in the table's ([x, y, z] in the
+        program's unit, then the unit quaternion [qx, qy, qz, qw]), the grip's and
+        the vise's openings (the unit), the vise's turn (rad); ``end`` on the
+        sample taken once its motion ended."""
+        from lama.units import length_from_si
+
+        unit = self._unit
+        s = rec.sample
+        poses = {}
+        for name in s.poses:
+            v = s.vector(name)
+            poses[name] = [round(length_from_si(c, unit), 9) for c in v[:3]] + [round(c, 12) for c in v[3:]]
+        doc = {"t": rec.time, "statement": rec.text, "at": str(rec.span) if rec.span else None, "poses": poses,
+               "g": round(length_from_si(s.g, unit), 9), "vg": round(length_from_si(s.vg, unit), 9), "vry": s.vry}
+        if s.end:
+            doc["end"] = True
+        self._write(doc)
 
     def _write(self, doc: dict) -> None:
         self._file.write(json.dumps(doc) + "\n")
@@ -272,7 +326,9 @@ def cmd_run(args) -> int:
     try:
         if writer is not None:
             writer.header(str(args.program), str(args.cell), args.backend, args.seed, program.unit)
-        result = run_trial(trial, writer.motion if writer is not None else None)
+        # `lama verify --out` (still to come) is to write the same samples.
+        result = run_trial(trial, writer.motion if writer is not None else None,
+                           writer.sample if writer is not None else None)
     except LamaUserError:
         if writer is not None:  # refused before anything moved: no trace to keep
             writer.close()

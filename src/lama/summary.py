@@ -148,4 +148,6 @@ def format_summary(summary: dict) -> str:
                 if "opening" in e:
                     how += f", jaws open {_fmt(e['opening'])} {u}"
                 lines.append(f"    {name:<12} at ({off}) {u}, angles ({ang}) deg{how}")
+    for name, steps in summary.get("assemblies", {}).items():
+        lines.append(f"  ASSEMBLY {name}: {steps} steps, each able to start after the ones before it")
     return "\n".join(lines)

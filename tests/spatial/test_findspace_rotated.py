@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from lama.constraints.placement import build_world
+from lama.constraints.placement import SUPPORT_WITHIN, PlacementOptions, build_world
 from lama.cli import example_path
 from lama.errors import LamaUserError
 from lama.read import load, loads
@@ -158,7 +158,9 @@ SMALL_TABLE = """(UNITS INCH)
 
 def test_a_crowded_small_table_placement_completes_on_the_table():
     model = loads(SMALL_TABLE.format(parts=example_path("piston", "parts.lama")), "small.lama")
-    world, reports = build_world(model.cell, dict(model.parts))
+    # The footprint within the table's top (the old rule, this test's subject), not
+    # only the centre of mass over it (placement's default, docs/placement.md).
+    world, reports = build_world(model.cell, dict(model.parts), PlacementOptions(support=SUPPORT_WITHIN))
     edge = 4.59 / 2 * INCH
     for name, near in (("PISTON-PIN", (8, 4)), ("PISTON", (8, 7))):
         placed = world.parts[name]
