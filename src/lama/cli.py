@@ -218,6 +218,8 @@ class _TraceWriter:
             raise LamaUserError(f"expected a writable trace file, found {path}: {e.strerror or e}") from None
         self._path = path
         self._unit = "M"
+        #: The pose samples of the motion under way, written on its line.
+        self._samples: list[dict] = []
 
     def discard(self) -> None:
         """Remove the (closed) file: the run was refused before anything moved."""
@@ -239,14 +241,18 @@ class _TraceWriter:
 
         unit = self._unit
         f = rec.result.forces
-        self._write({
+        doc = {
             "statement": rec.text, "at": str(rec.span) if rec.span else None,
             "termination": rec.result.termination.value,
             "displacements": {a: (v if a in ROTATIONS + VISE_ROTATIONS else length_from_si(v, unit)) for a, v in rec.displacements.items()},
             "forces": {"x": f.x, "y": f.y, "z": f.z, "rx": f.rx, "ry": f.ry, "rz": f.rz, "g": f.g, "vg": f.vg},
             "duration_s": rec.result.duration,
             "thresholds": self._thresholds(rec.command),
-        })
+        }
+        if self._samples:
+            doc["samples"] = [{k: v for k, v in d.items() if k not in ("statement", "at")} for d in self._samples]
+            self._samples = []
+        self._write(doc)
 
     @staticmethod
     def _thresholds(command) -> dict:
@@ -280,7 +286,10 @@ class _TraceWriter:
         the statement, every solid's frame in the table's ([x, y, z] in the
         program's unit, then the unit quaternion [qx, qy, qz, qw]), the grip's and
         the vise's openings (the unit), the vise's turn (rad); ``end`` on the
-        sample taken once its motion ended."""
+        sample taken once its motion ended.  A motion's samples ride on its
+        line (``"samples"``, without the statement the line names); those of a
+        motion that never ended (an interrupted run) are lines of their own at
+        the close."""
         from lama.units import length_from_si
 
         unit = self._unit
@@ -293,13 +302,22 @@ class _TraceWriter:
                "g": round(length_from_si(s.g, unit), 9), "vg": round(length_from_si(s.vg, unit), 9), "vry": s.vry}
         if s.end:
             doc["end"] = True
-        self._write(doc)
+        self._samples.append(doc)
+
+    def _flush_samples(self) -> None:
+        """The samples of a motion that never ended, as lines of their own."""
+        for doc in self._samples:
+            self._file.write(json.dumps(doc) + "\n")
+        self._samples = []
+        self._file.flush()
 
     def _write(self, doc: dict) -> None:
         self._file.write(json.dumps(doc) + "\n")
         self._file.flush()
 
     def close(self) -> None:
+        if not self._file.closed:
+            self._flush_samples()
         self._file.close()
 
 

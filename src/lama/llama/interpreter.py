@@ -106,6 +106,9 @@ from lama.sim.protocol import (
     MotionRejected,
     MotionResult,
     NoneOf,
+    PoseSample,
+    SAMPLE_RATE,
+    sample_period,
 )
 from lama.llama import force_options as F
 from lama.llama.force_options import PUSH_OPS, complying_forces, plan_with
@@ -135,6 +138,12 @@ class RunOptions:
     max_depth: int = DEFAULT_MAX_DEPTH
     #: Check the program against the backend's axes before running.
     check: bool = True
+    #: Pose samples a second of simulated time, when the run records them
+    #: (:func:`run_program`'s ``on_sample``; docs/views.md).
+    sample_rate: float = SAMPLE_RATE
+
+    def __post_init__(self):
+        sample_period(self.sample_rate)  # a rate that is not positive and finite is refused here
 
 
 @dataclass(frozen=True)
@@ -156,6 +165,19 @@ class MotionRecord:
     def __post_init__(self):
         object.__setattr__(self, "displacements", MappingProxyType(dict(self.displacements)))
         object.__setattr__(self, "positions", MappingProxyType(dict(self.positions)))
+
+
+@dataclass(frozen=True)
+class SampleRecord:
+    """One pose sample of a run (docs/views.md): ``time``, simulated seconds since
+    the run's start (the motions' durations before it, plus the sample's time
+    into its motion); the statement being executed (``text``, ``span``); the
+    backend's :class:`~lama.sim.protocol.PoseSample` (SI, the table's frame)."""
+
+    time: float
+    text: str
+    span: SourceSpan | None
+    sample: PoseSample
 
 
 @dataclass(frozen=True)
@@ -207,11 +229,15 @@ class Interpreter:
     """Runs one program on one backend.  Use :func:`run_program`."""
 
     def __init__(self, program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions(),
-                 on_motion: Callable[[MotionRecord], None] | None = None):
+                 on_motion: Callable[[MotionRecord], None] | None = None,
+                 on_sample: Callable[[SampleRecord], None] | None = None):
         self.program = program
         self.backend = backend
         self.options = options
         self._on_motion = on_motion
+        self._on_sample = on_sample
+        #: The motion statement being executed (its text and place), for the samples.
+        self._statement: tuple[str, SourceSpan | None] = ("", None)
         self.unit = program.unit
         self.steps = 0
         self.time = 0.0
@@ -276,6 +302,12 @@ class Interpreter:
     def run(self) -> RunResult:
         """Evaluate every top-level form; the value of the last one."""
         value: object = False
+        sampling = self._on_sample is not None
+        if sampling:
+            if not callable(getattr(self.backend, "set_sampler", None)):
+                raise TypeError(f"expected a backend that records pose samples (set_sampler), found "
+                                f"{type(self.backend).__name__}")
+            self.backend.set_sampler(self._sampled, sample_period(self.options.sample_rate))
         try:
             for form in self.program.forms:
                 value = self._eval(form)
@@ -287,7 +319,15 @@ class Interpreter:
                 "depth",
                 at.span if at is not None else None,
             ) from None
+        finally:
+            if sampling:
+                self.backend.set_sampler(None)
         return RunResult(value, self.steps, self.time, tuple(self.trace))
+
+    def _sampled(self, sample: PoseSample) -> None:
+        """The backend's sample, placed in the run's time, with its statement."""
+        text, span = self._statement
+        self._on_sample(SampleRecord(self.time + sample.t, text, span, sample))
 
     def _eval(self, node):
         return self._handlers[type(node)](node)
@@ -737,6 +777,8 @@ class Interpreter:
         emergency = self._emergency_stop(node.span)
         command = MotionCommand(tuple(p[0] for p in parts), emergency, comply, comply_range,
                                 emergency_torque=emergency * TORQUE_LEVER)
+        text = expression_text(node)
+        self._statement = (text, node.span)
         try:
             result = self.backend.execute(command)
         except MotionRejected as e:
@@ -751,7 +793,7 @@ class Interpreter:
             d = result.displacement(world)
             if d or local_axis in stated:
                 displacements[local_axis] = sign * d + 0.0
-        record = MotionRecord(node.span, expression_text(node), command, result, displacements,
+        record = MotionRecord(node.span, text, command, result, displacements,
                               self.backend.positions())
         self.trace.append(record)
         if self._on_motion is not None:
@@ -819,12 +861,17 @@ def _rejection_text(e: MotionRejected, unit: str) -> str:
 
 
 def run_program(program: T.Program, backend: ManipulatorBackend, options: RunOptions = RunOptions(),
-                on_motion: Callable[[MotionRecord], None] | None = None) -> RunResult:
+                on_motion: Callable[[MotionRecord], None] | None = None,
+                on_sample: Callable[[SampleRecord], None] | None = None) -> RunResult:
     """Check ``program`` against ``backend``'s manipulator, then run it.
 
     ``on_motion`` is called with each :class:`MotionRecord` as soon as its
     motion ends (a trace streamed while the run goes keeps what an interrupted
-    run did).
+    run did).  ``on_sample``, when given, is called with each
+    :class:`SampleRecord` as the backend takes it (at ``options.sample_rate``
+    during each motion and once at its end, docs/views.md): the backend's
+    sampler (:meth:`lama.sim.protocol.ManipulatorBackend.set_sampler`) is set
+    for the run and cleared after it.
 
     Raises :class:`~lama.llama.errors.LlamaSyntaxError` (exit 2) when the check
     fails, before anything moves; :class:`~lama.llama.errors.ProgramError` for
@@ -833,7 +880,7 @@ def run_program(program: T.Program, backend: ManipulatorBackend, options: RunOpt
     """
     if options.check:
         check_program(program, backend.axes, backend.name)
-    return Interpreter(program, backend, options, on_motion).run()
+    return Interpreter(program, backend, options, on_motion, on_sample).run()
 
 
 __all__ = [
@@ -846,5 +893,6 @@ __all__ = [
     "MotionRecord",
     "RunOptions",
     "RunResult",
+    "SampleRecord",
     "run_program",
 ]

@@ -54,16 +54,22 @@ Conventions (SI: metres, radians, newtons, newton-metres):
   limit is refused (:class:`MotionRejected`).
 - Torques (``rx ry rz``, the vise's ``vrx vry vrz``) are newton-metres, with
   their own emergency bound (:attr:`MotionCommand.torque_bound`).
+- Pose samples (issue 14, docs/views.md): a backend given a sampler
+  (:meth:`ManipulatorBackend.set_sampler`) calls it with a :class:`PoseSample`
+  every ``period`` seconds of simulated time during each motion (from the
+  motion's start: 0, period, 2 period ...) and once at its end, the first
+  sampled motion also at its start; the sample's time counts from the
+  motion's start.  Without a sampler a backend records nothing.
 """
 
 from __future__ import annotations
 
 import math
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Mapping, Protocol, Union, runtime_checkable
+from typing import TYPE_CHECKING, Callable, Mapping, Protocol, Union, runtime_checkable
 
 import lama.spatial.world as _world
 from lama.errors import LamaError
@@ -389,6 +395,120 @@ class PenetrationReport:
         return inside[pair], pair
 
 
+#: Pose samples a second of simulated time when a caller asks for none
+#: (docs/views.md: the replay's rate).
+SAMPLE_RATE = 50.0
+
+
+def quaternion(rotation) -> tuple[float, float, float, float]:
+    """The unit quaternion ``(qx, qy, qz, qw)`` of a rotation matrix, ``qw >= 0``
+    (Shepperd's method: the largest of the four diagonal combinations first)."""
+    m = rotation
+    t = m[0][0] + m[1][1] + m[2][2]
+    if t > 0.0:
+        s = math.sqrt(t + 1.0) * 2.0
+        q = ((m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s, 0.25 * s)
+    elif m[0][0] > m[1][1] and m[0][0] > m[2][2]:
+        s = math.sqrt(1.0 + m[0][0] - m[1][1] - m[2][2]) * 2.0
+        q = (0.25 * s, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s, (m[2][1] - m[1][2]) / s)
+    elif m[1][1] > m[2][2]:
+        s = math.sqrt(1.0 + m[1][1] - m[0][0] - m[2][2]) * 2.0
+        q = ((m[0][1] + m[1][0]) / s, 0.25 * s, (m[1][2] + m[2][1]) / s, (m[0][2] - m[2][0]) / s)
+    else:
+        s = math.sqrt(1.0 + m[2][2] - m[0][0] - m[1][1]) * 2.0
+        q = ((m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, 0.25 * s, (m[1][0] - m[0][1]) / s)
+    n = math.sqrt(sum(c * c for c in q))
+    sign = -1.0 if q[3] < 0.0 else 1.0
+    return tuple(float(sign * c / n) for c in q)
+
+
+@dataclass(frozen=True)
+class PoseSample:
+    """Where everything stands at one moment of a motion (the replay's sample).
+
+    ``t``: seconds of simulated time since the motion's start; ``poses``: the
+    true frames in the table's (metres) of ``HAND`` (the hand's origin between
+    the fingertips, the thesis's ARM-REFF, without the encoders' view of it),
+    of every part, and of ``VISE`` where the cell has one (the vise turned by
+    VRY about its grip frame, with its drawn error); ``g`` and ``vg`` the grip's
+    and the vise's true openings (metres), ``vry`` the vise's turn (radians);
+    ``end``: the sample taken once the motion has ended.
+    """
+
+    t: float
+    poses: Mapping[str, Frame]
+    g: float
+    vg: float = 0.0
+    vry: float = 0.0
+    end: bool = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "poses", MappingProxyType(dict(self.poses)))
+
+    def vector(self, name: str) -> tuple[float, ...]:
+        """``name``'s pose as ``(x, y, z, qx, qy, qz, qw)``, metres and a unit quaternion."""
+        f = self.poses[name]
+        return (*(float(v) for v in f.translation), *quaternion(f.rotation))
+
+
+#: What a backend calls with each :class:`PoseSample`.
+Sampler = Callable[[PoseSample], None]
+
+
+def sample_period(rate: float) -> float:
+    """The seconds between samples at ``rate`` samples a second (a positive, finite rate)."""
+    if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0.0):
+        raise ValueError(f"expected a positive sample rate (Hz), found {rate}")
+    return 1.0 / float(rate)
+
+
+class SampleStream:
+    """A backend's sampler over its motions (the module notes): each motion's grid
+    of times ``0, period, 2 period ...`` from its start (0 only on the first
+    sampled motion: later ones start where the last ended, whose end sample
+    stands there), and its end sample.  A grid sample that falls on the
+    motion's end is dropped for the end sample (which sees what the motion's
+    end did: a released part settled), so samples never share a time.
+    """
+
+    def __init__(self, sampler: Sampler, period: float):
+        if not (math.isfinite(period) and period > 0.0):
+            raise ValueError(f"expected a positive sample period (s), found {period}")
+        self.sampler = sampler
+        self.period = float(period)
+        self._first = True
+        self._k = 0
+        self._pending: PoseSample | None = None
+
+    def begin(self) -> None:
+        """A motion starts."""
+        self._k = 0 if self._first else 1
+        self._first = False
+        self._pending = None
+
+    @property
+    def next_time(self) -> float:
+        """The next grid time, seconds from the motion's start."""
+        return self._k * self.period
+
+    def grid(self, sample: PoseSample) -> None:
+        """The sample of the grid's next time (``sample.t`` may differ from
+        :attr:`next_time` by the backend's own step)."""
+        if self._pending is not None:
+            self.sampler(self._pending)
+        self._pending = sample
+        self._k += 1
+
+    def end(self, sample: PoseSample, slack: float = 0.0) -> None:
+        """The motion's end sample (``slack``: the backend's step, within which a
+        grid sample is the end's)."""
+        p = self._pending
+        if p is not None and p.t < sample.t - slack:
+            self.sampler(p)
+        self._pending = None
+        self.sampler(replace(sample, end=True))
+
+
 class MotionRejected(LamaError):
     """The backend refuses a command before moving anything (a target beyond an
     axis's reach, a combination it cannot model); ``axis`` names the axis at fault.
@@ -465,6 +585,11 @@ class ManipulatorBackend(Protocol):
     def peak_forces(self) -> Forces:
         """The largest magnitude of every reading since the start."""
 
+    def set_sampler(self, sampler: Sampler | None, period: float = 1.0 / SAMPLE_RATE) -> None:
+        """Call ``sampler`` with a :class:`PoseSample` every ``period`` seconds of
+        simulated time of each motion and once at its end (None: record nothing,
+        at no cost); the module notes."""
+
 
 #: The hand's start when nothing is given and the default reach of z above the
 #: table: defined once, in lama.spatial.world, for the planner and every backend.
@@ -537,6 +662,12 @@ __all__ = [
     "MotionResult",
     "NoneOf",
     "PenetrationReport",
+    "PoseSample",
+    "SAMPLE_RATE",
+    "SampleStream",
+    "Sampler",
+    "quaternion",
+    "sample_period",
     "Termination",
     "DEFAULT_REACH_Z",
     "DEFAULT_START_HEIGHT",

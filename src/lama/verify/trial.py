@@ -10,7 +10,9 @@ uncertainty) is:
 2. a backend built by name from that start (:mod:`lama.sim.registry`);
 3. the program run on it by the LLAMA interpreter, each motion handed to
    ``on_motion`` as it ends (a streamed trace keeps what an interrupted run
-   did);
+   did) and, when asked, the poses of the hand, the fingers, the vise and
+   every part handed to ``on_sample`` at a fixed rate of simulated time (a
+   trace that can be replayed, docs/views.md);
 4. the judgement on the backend's final world: the goals evaluated
    (:func:`lama.constraints.evaluate.evaluate`), and, when the trial bounds
    it, the deepest penetration between two parts.
@@ -40,7 +42,7 @@ from lama.constraints.evaluate import Verdict, evaluate
 from lama.constraints.relations import Relation
 from lama.errors import SourceSpan
 from lama.llama.errors import LimitExceeded, LlamaRuntimeError
-from lama.llama.interpreter import MotionRecord, RunOptions, run_program
+from lama.llama.interpreter import MotionRecord, RunOptions, SampleRecord, run_program
 from lama.llama.tree import Program
 from lama.sim.protocol import Forces, PenetrationReport
 from lama.sim.registry import build_backend
@@ -194,8 +196,14 @@ class TrialResult:
         return "\n".join(lines)
 
 
-def run_trial(trial: Trial, on_motion: Callable[[MotionRecord], None] | None = None) -> TrialResult:
-    """Draw ``trial``'s start, run its program and judge it (the module notes)."""
+def run_trial(trial: Trial, on_motion: Callable[[MotionRecord], None] | None = None,
+              on_sample: Callable[[SampleRecord], None] | None = None) -> TrialResult:
+    """Draw ``trial``'s start, run its program and judge it (the module notes).
+
+    ``on_sample``, when given, receives the run's pose samples as the backend
+    takes them (``trial.run.sample_rate`` a second of simulated time during each
+    motion and once at its end; :func:`lama.llama.interpreter.run_program`),
+    for a trace that can be replayed (docs/views.md)."""
     for goal in trial.goals:  # a goal naming what the cell lacks is refused before anything runs
         goal.judge(trial.world)
     start = draw_start(trial.world, trial.seed, trial.sampling, trial.start)
@@ -203,7 +211,7 @@ def run_trial(trial: Trial, on_motion: Callable[[MotionRecord], None] | None = N
     backend = build_backend(trial.backend, start, trial.options)
     outcome, message, span = Outcome.ASSEMBLED, "", None
     try:
-        result = run_program(trial.program, backend, trial.run, on_motion)
+        result = run_program(trial.program, backend, trial.run, on_motion, on_sample)
         trace, simulated = result.trace, result.time
     except LlamaRuntimeError as e:
         outcome = Outcome.LIMIT if isinstance(e, LimitExceeded) else Outcome.ERROR

@@ -2,8 +2,9 @@
 
 A trace is JSON lines: a header (``"lama_trace": 1``) naming the units and
 frames, then one line per motion (its statement, position in the program,
-termination, displacements, forces, duration) and, where the backend records
-them, pose samples (``"t"``, ``"statement"``, ``"poses"``).  A line that is not
+termination, displacements, forces, duration) with, where the backend records
+them, its pose samples (``"samples"``: each ``"t"``, ``"poses"``); samples may
+also stand on lines of their own (``"t"``, ``"statement"``, ``"poses"``).  A line that is not
 JSON, or a field of the wrong kind, is a user error at its ``file:line:column``.
 """
 
@@ -119,6 +120,15 @@ def read_trace(path: str) -> Trace:
         if not isinstance(forces, dict):
             raise LamaUserError(f"expected \"forces\" to be an object, found {json.dumps(forces)}",
                                 _span(path, n, text, _field_column(text, "forces")))
+        nested = doc.get("samples", [])
+        if not isinstance(nested, list) or not all(isinstance(x, dict) for x in nested):
+            raise LamaUserError("expected \"samples\" to be a list of pose samples, found "
+                                f"{json.dumps(nested)[:40]}", _span(path, n, text, _field_column(text, "samples")))
+        for x in nested:  # a motion's samples ride on its line, its statement theirs
+            if "poses" not in x:
+                raise LamaUserError(f"expected each of \"samples\" to hold \"poses\", found the keys {', '.join(x) or 'none'}",
+                                    _span(path, n, text, _field_column(text, "samples")))
+            samples.append(_sample({"statement": doc.get("statement"), "at": at, **x}, scale, path, n, text))
         motions.append({"index": len(motions), "statement": str(doc.get("statement", "")), "at": at, "line": line,
                         "termination": doc["termination"], "t0": t, "t1": t + d, "duration_s": d,
                         "forces": forces, "displacements": doc.get("displacements") or {},

@@ -57,7 +57,12 @@ from lama.sim.kinematic.contact import (
 )
 from lama.sim.protocol import (
     AXIS_FIELD,
+    SAMPLE_RATE,
     PenetrationReport,
+    PoseSample,
+    Sampler,
+    SampleStream,
+    quaternion,
     little_robot_axes,
     AllOf,
     Forces,
@@ -117,6 +122,48 @@ H, F1, F2, V, J1, J2 = range(6)
 DROPPING = 6
 _HAND_GROUPS = (H, F1, F2)
 _VISE_GROUPS = (V, J1, J2)
+
+
+#: Seconds within which a grid time and a keyframe's coincide (float rounding of sums).
+_SAMPLE_SLACK = 1e-9
+#: Quaternions closer than this (1 - their dot product) interpolate as one rotation.
+_SLERP_SAME = 1e-12
+
+
+@dataclass
+class _MotionSampling:
+    """What the sampler keeps over one motion: the axes and the parts' poses at its
+    start, what moves with the hand and with the vise, the vise's grip centre,
+    and the last keyframe ``(t, axes, pushed parts' poses)``."""
+
+    q0: dict
+    poses: dict
+    hand: frozenset
+    vise: frozenset
+    centre: object
+    last: tuple = (0.0, {}, {})
+
+
+def _interpolate(a: Frame, b: Frame, w: float) -> Frame:
+    """The pose ``w`` of the way from ``a`` to ``b``: position linearly, rotation by slerp."""
+    if w <= 0.0:
+        return a
+    if w >= 1.0:
+        return b
+    p = (1.0 - w) * np.asarray(a.translation, dtype=float) + w * np.asarray(b.translation, dtype=float)
+    qa, qb = np.array(quaternion(a.rotation)), np.array(quaternion(b.rotation))
+    dot = float(qa @ qb)
+    if dot < 0.0:
+        qb, dot = -qb, -dot
+    if dot > 1.0 - _SLERP_SAME:
+        return Frame(a.rotation, p, check=False)
+    theta = math.acos(min(dot, 1.0))
+    q = (math.sin((1.0 - w) * theta) * qa + math.sin(w * theta) * qb) / math.sin(theta)
+    x, y, z, r = q / np.linalg.norm(q)
+    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * r), 2 * (x * z + y * r)],
+                    [2 * (x * y + z * r), 1 - 2 * (x * x + z * z), 2 * (y * z - x * r)],
+                    [2 * (x * z - y * r), 2 * (y * z + x * r), 1 - 2 * (x * x + y * y)]])
+    return Frame(rot, p, check=False)
 
 
 @dataclass(frozen=True)
@@ -188,6 +235,9 @@ class KinematicBackend(ManipulatorViews):
         self._solids: dict[str, Solid] = {}
         self._fixture_items: dict[str, list[Item]] = {}
         self._hand_models = self._hand_solids()
+        #: The pose sampler (:meth:`set_sampler`) and the motion it samples.
+        self._samples: SampleStream | None = None
+        self._sampling: _MotionSampling | None = None
         if vise is not None and "VISE" in world.fixtures:
             self._world = self._with_vise(world)
         clash = self._clash()
@@ -267,6 +317,91 @@ class KinematicBackend(ManipulatorViews):
     def held(self) -> tuple[str, ...]:
         """The parts the hand holds (directly)."""
         return tuple(n for n, p in self._world.parts.items() if p.holder == "HAND")
+
+    # --- pose samples (docs/views.md) -------------------------------------------------
+    def set_sampler(self, sampler: Sampler | None, period: float = 1.0 / SAMPLE_RATE) -> None:
+        """Record a :class:`~lama.sim.protocol.PoseSample` every ``period`` seconds of
+        each motion and once at its end (None: none, at no cost).
+
+        The motion is quasi-static and computed from contact event to contact
+        event: between two events every axis moves at a constant velocity, so
+        the axes are interpolated linearly between the events' states (the
+        *keyframes*, one after every step of the motion's computation) and the
+        solids follow them exactly: the hand's frame from X Y Z R, what the
+        hand carries with the hand, what the vise carries with VRY, a part the
+        fingers or the jaws push between its poses at the two events
+        (position linearly, rotation by slerp).  A stall holds the last state
+        for :attr:`KinematicOptions.stall_time`; the end sample is the state
+        after the motion (a part let go settled where it falls)."""
+        self._samples = None if sampler is None else SampleStream(sampler, period)
+
+    def _sample_begin(self) -> None:
+        """A motion starts (its releases made): what moves with what, and its first keyframe."""
+        if self._samples is None:
+            return
+        self._samples.begin()
+        w = self._world
+        c = w.vise.grip_frame().translation if w.vise is not None else None
+        self._sampling = _MotionSampling(dict(self._q), {n: p.pose for n, p in w.parts.items()},
+                                         frozenset(w.carried_by("HAND")),
+                                         frozenset(w.carried_by("VISE")) if w.vise is not None else frozenset(), c)
+        self._keyframe(0.0, dict(self._q), {})
+
+    def _vise_turn(self, vry: float, centre) -> Frame:
+        """The vise's frame turned by ``vry`` about its grip frame (with its drawn error)."""
+        return self._vise_error @ (Frame.translation_only(centre) @ Frame(rot_y(vry), None, check=False)
+                                   @ Frame.translation_only(-np.asarray(centre, dtype=float)))
+
+    def _pose_sample(self, t: float, q: Mapping[str, float], pushed: Mapping[str, Frame]) -> PoseSample:
+        """The sample at ``t`` of the motion under way, its axes at ``q`` (true)."""
+        m = self._sampling
+        q0 = m.q0
+        hand = Frame(rot_z(q["R"]), (q["X"], q["Y"], q["Z"]), check=False)
+        poses = {"HAND": hand}
+        hand_delta = (Frame.translation_only((q["X"], q["Y"], q["Z"])) @ Frame(rot_z(q["R"] - q0["R"]), None, check=False)
+                      @ Frame.translation_only((-q0["X"], -q0["Y"], -q0["Z"])))
+        vise_delta = None
+        if m.centre is not None:
+            turned = self._vise_turn(q.get("VRY", 0.0), m.centre)
+            poses["VISE"] = turned
+            if q.get("VRY", 0.0) != q0.get("VRY", 0.0):
+                vise_delta = turned @ self._vise_turn(q0.get("VRY", 0.0), m.centre).inverse()
+        for name, pose in m.poses.items():
+            if name in pushed:
+                poses[name] = pushed[name]
+            elif name in m.hand:
+                poses[name] = hand_delta @ pose
+            elif vise_delta is not None and name in m.vise:
+                poses[name] = vise_delta @ pose
+            else:
+                poses[name] = pose
+        return PoseSample(t, poses, q["G"], q.get("VG", 0.0), q.get("VRY", 0.0))
+
+    def _keyframe(self, t: float, q: Mapping[str, float], pushed: Mapping[str, Frame]) -> None:
+        """The motion's state at ``t``: the grid's samples since the last keyframe,
+        interpolated between it and this one."""
+        m, stream = self._sampling, self._samples
+        t0, qa, pa = m.last
+        while stream.next_time <= t + _SAMPLE_SLACK:
+            tau = stream.next_time
+            w = 1.0 if t <= t0 else min(max((tau - t0) / (t - t0), 0.0), 1.0)
+            qi = {a: qa.get(a, v) + w * (v - qa.get(a, v)) for a, v in q.items()}
+            pi = {n: _interpolate(pa.get(n, m.poses[n]), f, w) for n, f in pushed.items()}
+            stream.grid(self._pose_sample(tau, qi, pi))
+        m.last = (t, dict(q), dict(pushed))
+
+    def _sample_end(self, duration: float) -> None:
+        """The motion has ended after ``duration`` seconds: the grid to its end (a
+        stall holds still), then the end sample, the state after it."""
+        if self._sampling is None:
+            return
+        _t, q, pushed = self._sampling.last
+        self._keyframe(duration, q, pushed)
+        m = self._sampling
+        m.poses = {n: p.pose for n, p in self._world.parts.items()}
+        m.hand = m.vise = frozenset()
+        self._samples.end(self._pose_sample(duration, dict(self._q), {}), _SAMPLE_SLACK)
+        self._sampling = None
 
     # --- setup -----------------------------------------------------------------------
     def _hand_solids(self) -> dict[str, Solid]:
@@ -387,6 +522,8 @@ class KinematicBackend(ManipulatorViews):
         base = self._base()
         if guard is not None and not guard.holds(base):
             self._forces = base
+            self._sample_begin()
+            self._sample_end(0.0)
             return self._ended(MotionResult(Termination.FORCE, {}, base, 0.0, ()))
         for axis in list(self._pushing):  # a push lets go once its axis moves or complies
             if targets.get(axis) or axis in comply or axis in command.comply_range:
@@ -401,6 +538,7 @@ class KinematicBackend(ManipulatorViews):
             self._pushing.clear()  # the hand moved off what it pushed on
         self._drop(self._let_go)
         self._let_go = set()
+        self._sample_end(result.duration)
         return result
 
     def _execute(self, command: MotionCommand, targets, pushes, guard, guarded, comply, bounds) -> MotionResult:
@@ -409,6 +547,7 @@ class KinematicBackend(ManipulatorViews):
             self._release_hand()
         if targets.get("VG", 0.0) > 0.0:
             self._release_vise()
+        self._sample_begin()
         base = self._base()
         if self._clamped_held and any(targets.get(a, 0.0) for a in ("X", "Y", "Z", "R")):
             return self._ended(self._held_fast(targets, pushes, guard, bounds, base))
@@ -661,6 +800,10 @@ class KinematicBackend(ManipulatorViews):
                     turned[a] += vel.get(a, 0.0) * step
                 s += step
                 set_motions()  # rotation centres and slides follow
+                if self._sampling is not None:
+                    self._keyframe(elapsed + s * T, {**q0, **{a: q0[a] + float(moved[i]) for i, a in enumerate("XYZ")},
+                                                     **{a: q0[a] + d for a, d in turned.items()}},
+                                   self._pushed_poses(pushed, items))
                 if s >= 1.0 - ROUNDING_FRACTION:
                     break
                 if hit > chunk and not limited:
@@ -1192,6 +1335,8 @@ class KinematicBackend(ManipulatorViews):
                     break
                 apply(delta)
                 s += h
+                if self._sampling is not None:
+                    self._keyframe(elapsed + s * T, {**q0, **{a: q0[a] + float(moved[k]) for k, a in enumerate(axes)}}, {})
                 if pressing:  # a pressing axis presses while a contact resists its press
                     after = linear(pairs(10.0 * CONTACT_GAP), np.zeros(4))
                     for c, f in pressing.items():

@@ -60,7 +60,18 @@ from lama.sim.physics.constants import (
 from lama.sim.physics.controller import Controller, TickSample
 from lama.sim.physics.holds import Holds, held_width
 from lama.sim.physics.penetration import PenetrationMeter, PenetrationReport
-from lama.sim.protocol import Forces, ManipulatorViews, MotionRejected, little_robot_axes
+from lama.sim.protocol import (
+    SAMPLE_RATE,
+    Forces,
+    ManipulatorViews,
+    MotionCommand,
+    MotionRejected,
+    MotionResult,
+    PoseSample,
+    Sampler,
+    SampleStream,
+    little_robot_axes,
+)
 from lama.sim.start import StartState
 from lama.spatial.world import Placed, World
 from lama.tolerances import OVERLAP_EPS
@@ -142,6 +153,10 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         self._calm: dict[str, int] = {}
         self._clamp_welded: dict[str, float] = {}  # part -> the opening the jaws clamped it at
         self._trace: list[TickSample] = []
+        #: The pose sampler (:meth:`set_sampler`); while a sampled motion runs, the
+        #: simulated time it started at (None: no motion is sampled).
+        self._samples: SampleStream | None = None
+        self._sample_t0: float | None = None
         self._setpoint = {a: true_start[a] for a in AXES}
         self._forces = Forces()
         self._settle_pending = False
@@ -214,6 +229,51 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         self._forces = self._read()
         self._meter.reset()
         self._peak = dict.fromkeys(Forces.__slots__, 0.0)  # the program's peaks, not the settling's
+
+    # --- pose samples (docs/views.md) ------------------------------------------------------------
+    def set_sampler(self, sampler: Sampler | None, period: float = 1.0 / SAMPLE_RATE) -> None:
+        """Record a :class:`~lama.sim.protocol.PoseSample` every ``period`` seconds of
+        each motion and once at its end (None: none; a motion then pays one test
+        a control tick).  The samples are the simulation's state after the
+        control tick at (or first past, by less than a tick) each grid time,
+        the relaxation at a motion's start (``STOP_SETTLE_TIME``) included as
+        the motion's duration includes it; every solid at its simulated pose."""
+        self._samples = None if sampler is None else SampleStream(sampler, period)
+
+    def execute(self, command: MotionCommand) -> MotionResult:
+        """One motion (:meth:`lama.sim.physics.controller.Controller.execute`),
+        sampled when a sampler is set."""
+        if self._samples is None:
+            return super().execute(command)
+        self._plan(command)  # a refusal comes before anything is sampled
+        self._samples.begin()
+        self._sample_t0 = self._time
+        self._sample_tick()
+        try:
+            result = super().execute(command)
+        finally:
+            self._sample_t0 = None
+        self._samples.end(self._pose_sample(result.duration), self._nstep * self._model.opt.timestep / 2.0)
+        return result
+
+    def _sample_tick(self) -> None:
+        """After a control tick of a sampled motion: the grid's sample if one is due."""
+        t = self._time - self._sample_t0
+        stream = self._samples
+        if stream.next_time <= t + self._nstep * self._model.opt.timestep / 2.0:
+            stream.grid(self._pose_sample(t))
+
+    def _pose_sample(self, t: float) -> PoseSample:
+        """Every solid where the simulation has it now, ``t`` seconds into the motion."""
+        poses = {"HAND": self.true_hand_pose()}
+        for name in self._world0.parts:
+            poses[name] = self.part_pose(name)
+        vry = self.true_position("VRY")
+        if self._has_vise:
+            c = self._world0.vise.grip_frame().translation
+            poses["VISE"] = self._start.vise_error @ (Frame.translation_only(c) @ Frame(rot_y(vry), None, check=False)
+                                                      @ Frame.translation_only(-c))
+        return PoseSample(t, poses, self.true_position("G"), self.true_position("VG"), vry)
 
     # --- the protocol's views ---------------------------------------------------------------------
     @property

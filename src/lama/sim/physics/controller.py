@@ -212,6 +212,9 @@ class Controller:
     #: welds hold without slip checks).
     _settle_pending: bool
     _settling: bool
+    #: The simulated time a sampled motion started at (None: none is sampled);
+    #: :meth:`lama.sim.physics.PhysicsBackend._sample_tick` takes its samples.
+    _sample_t0: float | None
 
     # --- a motion -------------------------------------------------------------------------------------
     def execute(self, command: MotionCommand) -> MotionResult:
@@ -501,6 +504,8 @@ class Controller:
         every = self._options.penetration_every
         if every and self._tick_count % every == 0:
             self._meter.measure(self._data)
+        if self._sample_t0 is not None:  # a sampled motion (PhysicsBackend.set_sampler)
+            self._sample_tick()
 
     def _true_wrench(self) -> np.ndarray:
         """The force and torque the hand exerts (table axes, about its origin), tared."""
