@@ -16,10 +16,21 @@ and of a bare loop on the same model from the same state: one
 tick with ``nstep=10``.  Each is printed, and the backend's as a ratio to each
 bare loop's (its overhead).  Also the backend with the penetration measurement
 off, to show what it costs.  Seeded; wall times vary with the machine.
+
+    python benchmarks/bench_physics.py --sampling [--repeats N]
+
+The cost of pose samples for replay (docs/views.md): the Inoue program
+(examples/inoue/peg.llama, seed 3) run by the trial runner on the physical
+backend with and without ``on_sample`` (50 Hz of simulated time, the samples
+kept in a list), alternately in this process (the order alternating), N
+times each; the wall time of each and the median ratios sampled / plain of
+wall and of CPU time (the CPU's is the steadier on a shared machine).
 """
 
 from __future__ import annotations
 
+import statistics
+import sys
 import time
 
 import mujoco
@@ -95,7 +106,39 @@ def contact_motion(penetration: bool) -> tuple[float, PhysicsBackend]:
     return _run(b, [push]), b
 
 
+def sampling_cost(repeats: int = 3) -> int:
+    """The Inoue program with and without pose samples (the module notes)."""
+    from lama.llama import read_file
+    from lama.verify.trial import Trial, run_trial
+
+    model = load("examples/inoue/cell.lama")
+    world, _ = build_world(model.cell, dict(model.parts))
+    program = read_file("examples/inoue/peg.llama")
+    trial = Trial(program, world, (), backend="physics", seed=3, unit=model.unit)
+    plain, sampled, counts = [], [], []
+    for i in range(repeats):  # the order alternates (plain first, then sampled first), against drift
+        for with_samples in ((False, True) if i % 2 == 0 else (True, False)):
+            samples: list = []
+            w0, c0 = time.perf_counter(), time.process_time()
+            run_trial(trial, on_sample=samples.append if with_samples else None)
+            took = (time.perf_counter() - w0, time.process_time() - c0)
+            (sampled if with_samples else plain).append(took)
+            if with_samples:
+                counts.append(len(samples))
+
+    def ratio(k: int) -> float:
+        return statistics.median(b[k] / a[k] for a, b in zip(plain, sampled))
+
+    print(f"Inoue on physics, {repeats} runs each ({counts[0]} samples at 50 Hz): wall s plain "
+          f"{' '.join(f'{t[0]:.2f}' for t in plain)}, sampled {' '.join(f'{t[0]:.2f}' for t in sampled)}; "
+          f"ratio sampled/plain median: wall {ratio(0):.3f}, CPU {ratio(1):.3f}")
+    return 0
+
+
 def main() -> int:
+    if "--sampling" in sys.argv:
+        n = int(sys.argv[sys.argv.index("--repeats") + 1]) if "--repeats" in sys.argv else 3
+        return sampling_cost(n)
     print(f"{'motion':8s} {'backend':>9s} {'no pen.':>9s} {'bare/step':>10s} {'bare/tick':>10s} "
           f"{'ratio/step':>11s} {'ratio/tick':>11s}   (simulated s per wall s)")
     for name, fn in (("free", free_motion), ("contact", contact_motion)):
