@@ -144,6 +144,11 @@ The model (deterministic; every constant is documented where it is defined, in
   free axis and reads the bound it passed while a contact pushes it.  A range
   that does not (WITH (ZFORCE > 2)) presses with its bound nearest 0, as above,
   never yields back, and holds at a jam (its reading may rise past the bound).
+- *Pose samples* (for replay, docs/views.md): with a sampler set
+  (:meth:`KinematicBackend.set_sampler`) the axes are kept after every step of
+  a motion's computation and interpolated linearly between those keyframes
+  (every axis moves at a constant velocity between two events) at the
+  sampler's rate of simulated time; the solids follow the axes exactly.
 - Not modelled: rotations other than R and VRY, friction, pushing by the
   hand; complying within a range while R turns or complies (refused), pressing
   with a torque (RFORCE other than 0 while R complies, refused), complying in

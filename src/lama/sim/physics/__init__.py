@@ -27,7 +27,9 @@ The model, module by module (each module's notes describe its part):
   manipulator's ACCURACY, thesis I.1, the parts' UNCERTAINTY, LANGUAGE.md 4, the
   sensor's bias; drawn by the one sampler, :func:`lama.sim.start.draw_start`),
   the start's grasps and settling, the encoders' RESOLUTION, and the protocol's
-  views, the final state :attr:`PhysicsBackend.world` among them.
+  views, the final state :attr:`PhysicsBackend.world` among them, and the
+  pose samples for replay (:meth:`PhysicsBackend.set_sampler`: the state after
+  the control tick at each time of the sampler's grid, docs/views.md).
 
 Not modelled: rotations RX, RY, VRX, VRZ (the Little Robot lacks them); errors
 of R, G and the vise; the servos' own dynamics beyond a stiff position loop.
