@@ -147,7 +147,9 @@ def test_check_json_prints_the_failure_when_it_exits_1(tmp_path):
     f = tmp_path / "no-room.lama"
     f.write_text(NO_ROOM)
     r = lama("check", str(f), "--json")
-    assert r.returncode == 1 and r.stderr.startswith("lama: no room for P")
+    # Standard error names the PLACE that failed, file:line:col, and shows it.
+    assert r.returncode == 1 and r.stderr.startswith(f"{f}:6:1: no room for P"), r.stderr
+    assert "(PLACE P SUCH-THAT" in r.stderr
     doc = json.loads(r.stdout)
     assert doc["ok"] is False and doc["parts"][0]["name"] == "P" and "cell" not in doc
     error = doc["error"]

@@ -193,22 +193,24 @@ def test_a_relation_is_written_back_in_its_files_unit(worlds):
 # --- lama check: placements and overlaps ---------------------------------------------------
 
 
+#: BLOCK both left of the post and right of it: the two ranges meet nothing.
+CONFLICT = PARTS + "(OBSTACLE POST (TYPE RECT) (X {1}) (Y {1}) (Z {2}) (AT {5} 0 {1}))\n" + (
+    "(PLACE BLOCK SUCH-THAT (AGAINST [BLOCK BOTTOM] [TABLE TOP]) "
+    "(LEFT-OF [BLOCK] [POST]) (RIGHT-OF [BLOCK] [POST]) (NEAR 0 0))\n")
+
+
 def test_a_placement_the_relations_reject_is_said_in_the_cells_unit():
-    """The pose FINDSPACE finds for B (at NEAR) is not against the post: the
-    message says by how much, in the file's unit (and names the relation as written)."""
-    cell = PARTS + "(OBSTACLE POST (TYPE RECT) (X {1}) (Y {1}) (Z {2}) (AT {5} 0 {1}))\n" + (
-        "(PLACE BLOCK SUCH-THAT (AGAINST [BLOCK BOTTOM] [TABLE TOP]) "
-        "(ALMOST (AGAINST [BLOCK RIGHT] [POST LEFT]) {0.01}) (NEAR 0 0))\n")
+    """No pose of BLOCK is both left and right of the post: the message names the
+    two relations as written and the box each allows, in the file's unit."""
     said = {}
     for unit in SCALE:
-        model = loads(in_unit(cell, unit))
+        model = loads(in_unit(CONFLICT, unit))
         with pytest.raises(NoPlacement) as info:
             build_world(model.cell, dict(model.parts))
         said[unit] = str(info.value)
-    assert said["INCH"] == ("the pose found for BLOCK does not satisfy (ALMOST (AGAINST [BLOCK RIGHT] [POST LEFT]) "
-                            "0.01): off the plane by 4 in")
-    assert said["MM"].startswith("the pose found for BLOCK does not satisfy (ALMOST (AGAINST [BLOCK RIGHT] "
-                                 "[POST LEFT]) 0.254): off the plane by 101.6 mm")
+    assert "(LEFT-OF [BLOCK] [POST])" in said["INCH"] and "(RIGHT-OF [BLOCK] [POST])" in said["INCH"]
+    assert " in" in said["INCH"] and " mm" in said["MM"] and not lengths_in_metres(said["INCH"])
+    assert_every_number_scaled(said["INCH"], said["MM"])
 
 
 def test_an_overlap_in_the_initial_cell_is_said_in_the_cells_unit():
@@ -225,12 +227,10 @@ def test_an_overlap_in_the_initial_cell_is_said_in_the_cells_unit():
 
 def test_lama_check_says_a_failed_placement_in_inches(tmp_path, capsys):
     f = tmp_path / "cell.lama"
-    f.write_text(in_unit(PARTS + "(OBSTACLE POST (TYPE RECT) (X {1}) (Y {1}) (Z {2}) (AT {5} 0 {1}))\n"
-                         "(PLACE BLOCK SUCH-THAT (AGAINST [BLOCK BOTTOM] [TABLE TOP]) "
-                         "(AGAINST [BLOCK RIGHT] [POST LEFT]) (NEAR 0 0))\n", "INCH"))
+    f.write_text(in_unit(CONFLICT, "INCH"))
     assert main(["check", str(f)]) == 1
     err = capsys.readouterr().err
-    assert "off the plane by 4 in" in err and not lengths_in_metres(err)
+    assert "(RIGHT-OF [BLOCK] [POST])" in err and " in" in err and not lengths_in_metres(err)
 
 
 def lengths_in_metres(text: str) -> list[str]:
@@ -242,7 +242,7 @@ def test_lama_check_json_reports_the_solved_placement_in_the_files_unit(capsys):
     assert main(["check", str(example_path("piston", "cell.lama")), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     solved = doc["cell"]["parts"]["PISTON-PIN"]["solved"]
-    assert set(solved) == {"support", "orientations_tried", "theta_deg", "distance_to_near"}
+    assert {"support", "orientations_tried", "theta_deg", "distance_to_near", "support_rule", "relations"} <= set(solved)
     assert solved["distance_to_near"] == pytest.approx(0.0, abs=1e-9)
 
 

@@ -77,10 +77,22 @@ def cmd_check(args) -> int:
     document = docs[0] if len(docs) == 1 else {"ok": failed is None, "files": docs}
     if failed is not None:
         _emit(args, document, "")
-        sys.stderr.write(f"lama: {failed}\n")
+        sys.stderr.write(failure_text(failed) + "\n")
         return EXIT_FAILED
     _emit(args, document, "\n".join(format_summary(d) for d in docs))
     return EXIT_OK
+
+
+def failure_text(e: LamaError) -> str:
+    """A job's failure (exit 1) for standard error: ``file:line:column:`` and the
+    source line with a caret where the failure names its place (a placement's
+    relation, a program's statement), else ``lama: message``."""
+    span = getattr(e, "span", None)
+    if span is None or not getattr(span, "line", None):
+        return f"lama: {e}"
+    text = f"{span}: {e}"
+    context = span.context()
+    return text + ("\n" + context if context else "")
 
 
 def error_document(e: LamaError) -> dict:
@@ -697,7 +709,7 @@ def main(argv: list[str] | None = None) -> int:
     except LamaError as e:
         if getattr(args, "json", False):  # a job that failed still answers with one JSON document
             sys.stdout.write(json.dumps({"ok": False, "command": args.command, "error": error_document(e)}, indent=2) + "\n")
-        sys.stderr.write(f"lama: {e}\n")
+        sys.stderr.write(failure_text(e) + "\n")
         return EXIT_FAILED
     except KeyboardInterrupt:
         sys.stderr.write("lama: interrupted\n")
