@@ -259,3 +259,8 @@ SURFACE_PROBE_DEPTH = 1e-5
 #: every 11.25 degrees, so no gap in the surface wider than a sixteenth of the
 #: ring's circumference goes unseen.
 SURFACE_PROBE_POINTS = 32
+
+#: How far inside an angle bound a compiled range keeps its turns (radians):
+#: twice RELATION_ANGLE_EPS, the angular twin of RANGE_MARGIN, so an ALMOST's
+#: range of tilts (``lama.constraints.ranges``) holds when checked on the state.
+RANGE_ANGLE_MARGIN = 2e-6
