@@ -601,6 +601,30 @@ def cmd_plot(args) -> int:
     return EXIT_OK
 
 
+def cmd_compile(args) -> int:
+    """Compile an assembly plan into a LLAMA program (the Feedback Planner, thesis V; docs/compile.md)."""
+    from lama.feedback.compile import compile_plan
+    from lama.feedback.report import explain
+
+    _readable(args.plan)
+    for out in (args.output, args.explain):
+        if out:
+            _writable(out)
+            _not_an_input(out, "-o" if out == args.output else "--explain", args.plan, args.plan)
+    result = compile_plan(args.plan)
+    if args.output:
+        Path(args.output).write_text(result.text)
+    if args.explain:
+        Path(args.explain).write_text(explain(result))
+    doc = {"ok": True, "command": "compile", "output": args.output, "explain": args.explain, **result.to_dict()}
+    if args.output:
+        text = f"wrote {args.output}: {len(result.bounds)} motions, every one force-bounded"
+    else:
+        text = result.text.rstrip("\n")
+    _emit(args, doc, text)
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="lama",
@@ -692,6 +716,13 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("-o", "--output", required=True, help="output file (.svg, .png, .pdf)")
     pl.add_argument("--json", action="store_true", help="print one JSON document")
     pl.set_defaults(func=cmd_plot)
+
+    cp = sub.add_parser("compile", help="compile an assembly plan into a LLAMA program (exit 1 if it cannot be done)")
+    cp.add_argument("plan", metavar="PLAN")
+    cp.add_argument("-o", "--output", metavar="PROGRAM.llama", help="write the program here (else print it)")
+    cp.add_argument("--explain", metavar="REPORT.md", help="write the explanation: strategies, contacts, parameters")
+    cp.add_argument("--json", action="store_true", help="print one JSON document")
+    cp.set_defaults(func=cmd_compile)
     return p
 
 

@@ -60,7 +60,7 @@ class InstantiationError(LamaPlanningError):
     went empty, the contacts met)."""
 
     def __init__(self, message: str, step: str, span: SourceSpan | None = None, evidence: tuple[str, ...] = ()):
-        super().__init__(f"{step}: {message}")
+        super().__init__(f"{step}: {message}" + "".join(f"\n  evidence: {e}" for e in evidence))
         self.step = step
         self.span = span
         self.evidence = tuple(evidence)
