@@ -76,7 +76,7 @@ def trial(args) -> dict:
     clearance = hole.radius - pin.radius
     lean = 2.0 * (1.0 + PENETRATION_LIMIT) * clearance / hole.length
     goal = Goal(FITS, "(FITS-IN [PIN PIN-BODY] [BLOCK HOLE])", length_tol=FITS_LENGTH_TOL, angle_tol=lean)
-    t = Trial(read_file(PROGRAMS[program]), world, (goal,), backend="physics", seed=seed,
+    t = Trial(read_file(PROGRAMS.get(program, program)), world, (goal,), backend="physics", seed=seed,
               options=PhysicsOptions(grasp=grasp), max_penetration=PENETRATION_LIMIT * clearance, unit=model.unit)
     r = run_trial(t)
     block = r.start.world.parts["BLOCK"].pose.translation - world.parts["BLOCK"].pose.translation
@@ -107,7 +107,8 @@ def main(argv=None) -> int:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--grasp", default="friction", choices=("friction", "weld", "rigid"))
-    ap.add_argument("--programs", default="inoue,position", help="comma-separated: " + ", ".join(PROGRAMS))
+    ap.add_argument("--programs", default="inoue,position",
+                    help="comma-separated: " + ", ".join(PROGRAMS) + ", or paths of LLAMA programs")
     ap.add_argument("--json", default=None, help="write every trial here")
     args = ap.parse_args(argv)
     programs = args.programs.split(",")

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from dataclasses import dataclass, field
 
 from lama.constraints.placement import build_world
@@ -160,7 +161,7 @@ def compile_plan(path, name: str | None = None) -> Compiled:
         calls.append(Emitted(T.Call(top, ()), plan_origin))
         stages["codegen"] = stages.get("codegen", 0.0) + time.perf_counter() - t
     t = time.perf_counter()
-    header = (f"Compiled by lama compile from {path} ({plan.name}): every distance and threshold below is derived "
+    header = (f"Compiled by lama compile from {Path(path).name} ({plan.name}): every distance and threshold below is derived "
               "from the cell's geometry and declared uncertainties; each statement names its plan step, the "
               "constraint it achieves and the reasons for its numbers.")
     gen = program(unit, header, tuple(preamble), tuple(functions), tuple(calls), file=str(path))
