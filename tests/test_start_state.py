@@ -53,7 +53,9 @@ def test_a_rod_held_seven_inches_from_the_fingers_is_refused_at_its_place():
     e = refused(changed("(PLACE ROD (AT 3 2 2.3)", "(PLACE ROD (AT 10 2 2.3)"))
     # the fingers' inner faces at x = 3 +- 0.1, the rod's near side at 9.9
     assert e.span.line == ROD_LINE and "ROD, HELD-BY HAND" in e.message
-    assert "found it 6.8 in from them" in e.message
+    # measured between the space between the fingers and the rod's bounding box, both named
+    assert "(the space between them: x 2.9 to 3.1," in e.message
+    assert "found ROD's bounding box (x 9.9 to 10.1," in e.message and "6.8 in from that space" in e.message
 
 
 def test_a_grip_opening_of_half_an_inch_on_a_rod_of_0_2_in_is_refused():
@@ -102,7 +104,8 @@ def test_a_block_clamped_eight_inches_from_the_vise_is_refused_at_its_place():
     e = refused(changed("(PLACE BLOCK (AT -4 0 1.4)", "(PLACE BLOCK (AT 4 0 1.4)"))
     # the jaws from x = -4.75 to -3.25; the block's near side at 3.7
     assert e.span.line == BLOCK_LINE and "BLOCK, CLAMPED-BY VISE, between the jaws of the vise" in e.message
-    assert "(around -4 0 1.5 in)" in e.message and "found it 6.95 in from them" in e.message
+    assert "(the space between them: x -4.75 to -3.25," in e.message
+    assert "found BLOCK's bounding box (x 3.7 to" in e.message and "6.95 in from that space" in e.message
 
 
 def test_jaws_open_one_and_a_half_inches_on_a_one_inch_block_are_refused():
@@ -128,7 +131,7 @@ def test_messages_speak_the_cells_unit():
     e = refused(changed("(OPENING 25)", "(OPENING 38)", CELL_MM))
     assert "BLOCK across the jaws, 25 mm" in e.message and e.message.endswith("found 38 mm")
     e = refused(changed("(PLACE BLOCK (AT -100 0 35)", "(PLACE BLOCK (AT 100 0 35)", CELL_MM))
-    assert "from them" in e.message and " mm" in e.message and " in " not in e.message
+    assert "from that space" in e.message and " mm" in e.message and " in " not in e.message
 
 
 @pytest.mark.parametrize("path", ["examples/inoue/cell.lama", "benchmarks/agreement/hand-to-vise.lama",

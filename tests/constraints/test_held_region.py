@@ -33,7 +33,7 @@ def test_a_held_part_away_from_the_hand_is_refused_at_its_place():
     with pytest.raises(LamaModelError) as e:
         world(bx=5)
     # The block's near face is at 4.5 in, the fingers' inner faces at +-0.5 in.
-    assert e.value.span.line == 6 and "BLOCK" in str(e.value) and "4 in from them" in str(e.value)
+    assert e.value.span.line == 6 and "BLOCK" in str(e.value) and "4 in from that space" in str(e.value)
     with pytest.raises(LamaModelError):
         world(x=-3)  # the hand moved away instead
 

@@ -16,7 +16,8 @@ The definitions are the thesis's (III.4), made precise where it is brief:
   front of the face, the contact line over the face.
 - ALIGNED+ / ALIGNED-: faces coplanar with normals the same way / opposed;
   cylinders: axes the same way / opposed and collinear.
-- ALIGNED&CENTERED: ALIGNED- and the centres on one normal line.
+- ALIGNED&CENTERED: ALIGNED- (coplanar, normals opposed: III.4 (3)) and the
+  centres on one normal line, so the two centres coincide.
 - FACING+ / FACING-: orientation vectors parallel / opposed (no position).
 - OVERLAPS: the first face projected along the second's normal meets it.
 - CONTACT: the two solids touch: the gap between them is within the tolerance
@@ -306,7 +307,10 @@ def face_overlap_distance(mine: Face, theirs: Face) -> float:
 def _overlap_miss(mine: Face, theirs: Face) -> tuple[float, float]:
     """(residual, gap) of the OVERLAPS part of AGAINST: the faces must overlap
     by at least :data:`RELATION_LENGTH_EPS` (a positive area, not an edge or a
-    corner shared); the residual is 0 then, else how far they are from it."""
+    corner shared).  The residual is the overlap's depth short of twice that
+    (0 from 2 um deep on), so it is within the 1 um tolerance exactly when the
+    faces overlap at least 1 um deep: faces apart by a gap d give d + 2 um,
+    faces touching at an edge 2 um (docs/language.md)."""
     sd = face_overlap_distance(mine, theirs)
     return max(0.0, sd + 2.0 * RELATION_LENGTH_EPS), max(0.0, sd)
 

@@ -19,8 +19,13 @@ orientations as appendix 2 proposes.  ``docs/placement.md`` is the user's page.
    relation between two whole solids is bounded exactly at each theta by the
    part's own extents there (the ranges' bound holds for any orientation, so
    is looser); a CONTACT with a solid beside the part makes the part touch it
-   (the search takes only points on that solid's grown boundary); a relation
-   that does not compile is checked on each candidate pose instead.
+   (the search takes only points on that solid's grown boundary); a
+   FREE-TO-MOVE or FREE-TO-ROTATE of the part is *swept*: the part's cover over
+   the motion (:func:`_swept_cover`) replaces its footprint, against every
+   solid the motion's heights span, so touching a solid the motion slides
+   along or leaves is legal (III.4: "move over the range ... without causing a
+   collision"); a relation that does not compile is checked on each candidate
+   pose instead.
 3. At each theta (:data:`ORIENTATION_STEPS` samples of a turn, and the turns at
    which a range's orientation holds exactly -- ALIGNED+ with a wall turned
    17 degrees holds at one theta only), each range is cut by the part's
@@ -53,10 +58,11 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from scipy.spatial import ConvexHull, QhullError
 
-from lama.constraints.evaluate import evaluate, relation_text
+from lama.constraints.evaluate import evaluate, motion_of, relation_text
 from lama.constraints.ranges import RangeSet, compile_relation
-from lama.constraints.relations import ORDER_RELATIONS, WEAK_RELATIONS, Ref, Relation
+from lama.constraints.relations import MOTION_RELATIONS, ORDER_RELATIONS, WEAK_RELATIONS, Ref, Relation
 from lama.errors import LamaModelError, LamaPlanningError
 from lama.geometry.decompose import decompose
 from lama.geometry.frame import Frame, rot_z, rotation_between
@@ -316,7 +322,7 @@ class _Term:
     """One SUCH-THAT relation as the search uses it (module docstring, step 2)."""
 
     relation: Relation
-    role: str  # "range", "order", "contact" or "checked"
+    role: str  # "range", "order", "contact", "swept" or "checked"
     ranges: RangeSet | None = None
     other: str | None = None  # order / contact: the other solid
     note: str = ""
@@ -361,6 +367,12 @@ def _term(rel: Relation, world: World, part: str) -> _Term:
         names = [a.path[0] for a in rel.args if isinstance(a, Ref)]
         if len(names) == 2 and (names[0] == part) != (names[1] == part):
             return _Term(rel, "contact", other=names[1] if names[0] == part else names[0])
+    if kind in MOTION_RELATIONS and isinstance(rel.args[0], Ref) and rel.args[0].path[0] == part:
+        about = rel.args[1] if len(rel.args) > 1 else None
+        if kind == "FREE-TO-ROTATE" and isinstance(about, Ref) and about.path[0] != part:
+            return _Term(rel, "checked", note=f"a turn about {about.path[0]}'s axis is not swept (its axis does not "
+                                              "move with the part); checked on each candidate pose")
+        return _Term(rel, "swept")
     try:
         ranges = compile_relation(rel, world, part)
     except LamaModelError as e:
@@ -469,6 +481,76 @@ def _centre_of_mass(part: Part) -> np.ndarray:
     return (cents * vols[:, None]).sum(axis=0) / vols.sum()
 
 
+#: Most turns at which a FREE-TO-ROTATE's motion is sampled to cover it
+#: (:func:`_swept_cover`); fewer where the cover's excess stays within
+#: RELATION_LENGTH_EPS.
+SWEEP_TURNS = 64
+#: Sides of the polygon circumscribing the disc a full turn about a vertical
+#: axis sweeps.
+_SWEEP_DISC_SIDES = 64
+
+
+def _swept_cover(pts: np.ndarray, zlo: float, zhi: float, world: World, part: str, frame: Frame,
+                 terms: list) -> tuple[np.ndarray, float, float]:
+    """Points whose convex hull holds the part (its pieces' vertices ``pts``,
+    at ``frame``) over every motion of the swept terms (FREE-TO-MOVE,
+    FREE-TO-ROTATE), and the z range it spans.
+
+    The motion is the one :func:`lama.constraints.evaluate.motion_of` gives
+    the part at ``frame``; its axis moves with the part (a table axis through
+    the part's origin, UP/DOWN, or a feature of the part; a direction of
+    another part's is fixed, and for a translation only the direction
+    matters), so the cover at origin (x, y) is this one shifted by (x, y).  A
+    translation from ``lo`` to ``hi`` along d: the vertices at both ends (the
+    part's hull swept is exactly their hull).  A turn: the vertices at
+    :data:`SWEEP_TURNS` turns or fewer ``delta`` apart, and the same scaled
+    away from the axis by ``1 / cos(delta / 2)``, which bound every vertex's
+    arc; a full turn about a vertical axis is the circumscribed disc."""
+    try:
+        pts = pts[ConvexHull(pts).vertices]
+    except (QhullError, ValueError):
+        pass  # flat or too few points: keep them all
+    moved = world.moved(part, frame)
+    cover = [pts]
+    zs = [zlo, zhi]
+    for t in terms:
+        m = motion_of(t.relation, moved)
+        d = m.direction
+        if not m.rotation:
+            for end in (m.lo, m.hi):
+                cover.append(pts + end * d)
+                zs.extend([zlo + end * d[2], zhi + end * d[2]])
+            continue
+        rel = pts - m.point
+        along = rel @ d
+        radial = rel - np.outer(along, d)
+        r_max = float(np.linalg.norm(radial, axis=1).max()) if len(pts) else 0.0
+        span = m.hi - m.lo
+        vertical = abs(abs(float(d[2])) - 1.0) < DIRECTION_EPS
+        if vertical and span >= 2.0 * math.pi - RELATION_ANGLE_EPS:
+            k = _SWEEP_DISC_SIDES
+            a = 2.0 * math.pi * np.arange(k) / k
+            rr = r_max / math.cos(math.pi / k)
+            cover.append(np.column_stack([m.point[0] + rr * np.cos(a), m.point[1] + rr * np.sin(a),
+                                          np.full(k, m.point[2])]))
+            continue
+        want = math.sqrt(8.0 * RELATION_LENGTH_EPS / r_max) if r_max > LENGTH_EPS else span
+        n = max(math.ceil(span / (math.pi / 4.0)), min(SWEEP_TURNS, math.ceil(span / max(want, DIRECTION_EPS))), 1)
+        scale = 1.0 / math.cos(span / n / 2.0)
+        mine = []
+        for i in range(n + 1):
+            turned = m.displacement(m.lo + span * i / n).apply(pts)
+            rel_t = turned - m.point
+            along_t = np.outer(rel_t @ d, d)
+            mine.extend([turned, m.point + along_t + (rel_t - along_t) * scale])
+        cover.extend(mine)
+        if not vertical:
+            allp = np.vstack(mine)
+            zs.extend([float(allp[:, 2].min()), float(allp[:, 2].max())])
+    out = np.vstack(cover)
+    return out, min(zs), max(zs)
+
+
 def _frame_box(world: World, part: str, near: np.ndarray, reach: float) -> list:
     lo = np.array(near, dtype=float)
     hi = np.array(near, dtype=float)
@@ -499,9 +581,9 @@ def _feasible(per_theta: list, chosen) -> bool:
     return False
 
 
-def _box_text(box, unit: str, frame: list) -> str:
+def _box_text(box, unit: str, frame: list, owner: str = "the support") -> str:
     if box is None:
-        return "no orientation of the support"
+        return f"no pose resting on {owner} at any turn"
     k = 1.0 / LENGTH_UNITS[unit]
     u = UNIT_ABBREVIATION[unit]
     flo, fhi = np.min(frame, axis=0), np.max(frame, axis=0)
@@ -541,6 +623,13 @@ def solve_placement(world: World, spec: PlaceSpec, options: PlacementOptions | N
     region = _region(support) if within_rule else Box.from_bounds(frame_box[0], frame_box[2])
     com = _centre_of_mass(part) if options.support == SUPPORT_CENTRE else None
     face_poly = [tuple(p) for p in _face_polygon(support.face)] if com is not None else None
+    if any(t.role == "contact" for t in terms):
+        # Touching is decided on the part's own footprint: a motion's swept
+        # cover would touch in its stead, so the motion is checked instead.
+        for t in terms:
+            if t.role == "swept":
+                t.role, t.note = "checked", "with a CONTACT to make, the motion is checked on each candidate pose"
+    swept = [t for t in terms if t.role == "swept"]
     checks = [t for t in terms if t.role in ("checked", "contact")]
     step = 2.0 * math.pi / ORIENTATION_STEPS
     thetas = [k * step for k in range(ORIENTATION_STEPS)]
@@ -579,6 +668,17 @@ def solve_placement(world: World, spec: PlaceSpec, options: PlacementOptions | N
         per_theta.append(rings)
         if any(not r for r in rings.values()):
             continue
+        target, bounds, area = footprint, None, region
+        if swept:
+            # The part over its motions: its cover must be free of every
+            # solid its sweep spans (so the part itself is), its origin where
+            # the part alone may stand.
+            cover, zlo, zhi = _swept_cover(pts, zlo, zhi, world, spec.part, frame, swept)
+            target = convex_hull_2d(cover[:, :2])
+            if within_rule:
+                bounds = Box.from_bounds(region.lo[:2] - footprint.min(axis=0), region.hi[:2] - footprint.max(axis=0))
+            area = Box.from_bounds(np.min(frame_box, axis=0) + target.min(axis=0) - _FRAME_MARGIN,
+                                   np.max(frame_box, axis=0) + target.max(axis=0) + _FRAME_MARGIN)
         band = [(n, fp) for n, bl, bh, fp in others if bh > zlo + OVERLAP_EPS and bl < zhi - OVERLAP_EPS]
         touch: list[int] = []
         for t in terms:
@@ -596,8 +696,8 @@ def solve_placement(world: World, spec: PlaceSpec, options: PlacementOptions | N
                     break
             if ring is None:
                 continue
-            fit = nearest_free_point(region, [fp for _, fp in band], footprint, near,
-                                     limit=best if not checks else np.inf, within=np.array(ring), touch=touch)
+            fit = nearest_free_point(area, [fp for _, fp in band], target, near, limit=best if not checks else np.inf,
+                                     bounds=bounds, within=np.array(ring), touch=touch)
             if fit is None:
                 blocking.update(n for n, _ in band)
                 continue
@@ -617,7 +717,8 @@ def solve_placement(world: World, spec: PlaceSpec, options: PlacementOptions | N
 
 
 def _term_report(t: _Term, unit: str) -> dict:
-    used = {"range": "range", "order": "exact order bounds", "contact": "touching", "checked": "checked on the pose"}[t.role]
+    used = {"range": "range", "order": "exact order bounds", "contact": "touching", "swept": "swept",
+            "checked": "checked on the pose"}[t.role]
     out = {"relation": relation_text(t.relation, unit), "used_as": "support and range" if t.support else used,
            "inner_approximation": t.inner}
     if t.reasons:
@@ -678,18 +779,34 @@ def _no_placement(spec, support, terms, per_theta, candidates, blocking, region,
             rest = [j for j in conflict if j != i]
             if rest and not _feasible(per_theta, rest):
                 conflict = rest
-        listed = "; ".join(f"{names[i]} allows {_box_text(boxes[i], unit, frame_box)}" for i in conflict)
-        which = "the range of" if len(conflict) == 1 else "the ranges of"
+        listed = "; ".join(f"{names[i]} allows {_box_text(boxes[i], unit, frame_box, support.owner)}" for i in conflict)
+        if len(conflict) > 1 and all(boxes[i] is not None for i in conflict):
+            lo = np.max([boxes[i][0] for i in conflict], axis=0)
+            hi = np.min([boxes[i][1] for i in conflict], axis=0)
+            if np.all(lo <= hi):
+                # The boxes cannot say why: name what each range leaves out.
+                why = [f"{names[i]} keeps only {'; '.join(terms[i].reasons)}" for i in conflict
+                       if i < len(terms) and terms[i].reasons]
+                listed += ("; those boxes overlap, but each bounds a union of smaller regions, which meet at no turn"
+                           + (": " + "; ".join(why) if why else ""))
+        which, verb = ("the range of", "meets") if len(conflict) == 1 else ("the ranges of", "meet")
         span = next((spans.get(i) for i in conflict if spans.get(i) is not None), None) or spec.span
         return NoPlacement(
             f"no pose of {spec.part} on {support.owner} satisfies its relations: {which} "
-            + " and ".join(names[i] for i in conflict) + f" meet nothing at any orientation ({listed})",
+            + " and ".join(names[i] for i in conflict) + f" {verb} nothing at any orientation ({listed})",
             spec.part, support.owner, region, (), span,
             relations=tuple((names[i], boxes[i]) for i in conflict),
         )
+    swept = [t for t in terms if t.role == "swept"]
+    motions = ""
+    if swept:
+        motions = (f"; the part swept over {' and '.join(names[terms.index(t)] for t in swept)} must clear "
+                   "every solid the motion passes")
+        if support.owner in blocking:
+            motions += f", and the motion takes it into {support.owner} below it"
     return NoPlacement(
         f"no room for {spec.part} on {support.owner}: every orientation tried is blocked"
-        + (f" by {', '.join(sorted(blocking))}" if blocking else ""),
+        + (f" by {', '.join(sorted(blocking))}" if blocking else "") + motions,
         spec.part, support.owner, region, tuple(sorted(blocking)), spec.span,
         relations=tuple((names[i], boxes[i]) for i in indices if i in names),
     )
@@ -732,8 +849,10 @@ def build_world(cell: CellSpec, parts: dict[str, Part], options: PlacementOption
                     relations=((relation_text(rel, cell.unit), None),),
                 )
         reports[spec.part] = report
-    _check_collisions(world, cell)
+    # The start state first: a holder's numbers (the vise's OPENING, START's
+    # G) name the mistake better than the overlap they cause.
     check_start_state(world, cell)
+    _check_collisions(world, cell)
     return world, reports
 
 

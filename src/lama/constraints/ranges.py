@@ -63,6 +63,7 @@ from lama.tolerances import (
     INTERVAL_EPS,
     LENGTH_EPS,
     OVERLAP_EPS,
+    RANGE_ANGLE_MARGIN,
     RANGE_MARGIN,
     RELATION_ANGLE_EPS,
     RELATION_LENGTH_EPS,
@@ -621,7 +622,7 @@ def _reference(world: World, ref: Ref) -> tuple[Frame, float]:
     return Frame.translation_only(-point), float(np.linalg.norm(corners - point, axis=1).max())
 
 
-def _order(rel: Relation, world: World, obj: str, outer: bool = False) -> PoseRange:
+def _order(rel: Relation, world: World, obj: str, outer: bool = False, margin: float = 0.0) -> PoseRange:
     """An order relation as a box of a point of the object: a point feature
     itself (exact), else the feature's or the part's reference point with its
     reach (III.4 (10)-(11); LANGUAGE.md 5: a point feature's extreme is the
@@ -629,7 +630,9 @@ def _order(rel: Relation, world: World, obj: str, outer: bool = False) -> PoseRa
 
     ``outer=False``: every point in the box satisfies the relation whatever the
     orientation (inner, sound).  ``outer=True``: every point of a satisfying
-    pose is in the box (outer), whose complement is then sound for NOT.
+    pose is in the box (outer), grown by ``margin`` beyond its bound: the check
+    holds the relation within RELATION_LENGTH_EPS of it, so NOT's complement
+    must keep that far off for every pose in it to fail the relation.
     """
     a, b = rel.args
     axis, sense = ORDER_RELATIONS.get(rel.kind) or WEAK_RELATIONS[rel.kind]
@@ -640,16 +643,16 @@ def _order(rel: Relation, world: World, obj: str, outer: bool = False) -> PoseRa
     # orientation, so bounding the point by rho beyond the other's extreme is
     # sound for the strong and the weak relation alike.
     if a.path[0] == obj:
-        local, rho = _reference(world, a)
-        rho *= -1.0 if outer else 1.0
+        local, reach = _reference(world, a)
+        rho = -(reach + margin) if outer else reach
         ob = extent(geom_of(world, b))
         if sense < 0:  # my max (strong) or my min (weak) <= their min
             hi[axis] = ob[0][axis] - rho
         else:  # my min (strong) or my max (weak) >= their max
             lo[axis] = ob[1][axis] + rho
     elif b.path[0] == obj:
-        local, rho = _reference(world, b)
-        rho *= -1.0 if outer else 1.0
+        local, reach = _reference(world, b)
+        rho = -(reach + margin) if outer else reach
         ob = extent(geom_of(world, a))
         if sense < 0:  # their max (strong) / min (weak) <= my min
             lo[axis] = (ob[1][axis] if strong else ob[0][axis]) + rho
@@ -658,7 +661,7 @@ def _order(rel: Relation, world: World, obj: str, outer: bool = False) -> PoseRa
     else:
         raise LamaModelError(f"expected {rel} to involve {obj}", rel.span)
     positions = BoxSet.from_box(Box.from_bounds(lo, hi)) if np.all(lo <= hi) else BoxSet.empty(3)
-    exact = abs(rho) == 0.0
+    exact = reach == 0.0
     return PoseRange(obj, Frame.identity(), local, positions, IntervalSet(), free=True, relation=str(rel),
                      inner=not exact and not outer,
                      reason="" if exact else "order relation: the argument's reach about its point, at any turn")
@@ -811,16 +814,23 @@ def _free(rel: Relation, world: World, obj: str) -> PoseRange:
         blocked.append(Box.from_bounds(ob[0] - grow - sweep_hi - RANGE_MARGIN, ob[1] + grow - sweep_lo + RANGE_MARGIN))
     positions = BoxSet.from_box(UNIVERSE).difference(BoxSet.of(blocked, dim=3)) if blocked else BoxSet.from_box(UNIVERSE)
     return PoseRange(obj, Frame.identity(), Frame.identity(), positions, IntervalSet(), free=True, relation=str(rel),
-                     inner=True, reason=f"{rel.kind}: a ball holding the part, swept by the motion, clear of every "
-                                        "other solid's bounding box")
+                     inner=True, reason=f"{rel.kind}: a ball holding the part at any turn, swept by the motion, clear "
+                                        f"of the bounding boxes of {', '.join(others) if others else 'nothing'} (so "
+                                        "never touching them, even where the motion would slide along or leave them)")
 
 
 def _almost(r: PoseRange, rel: Relation) -> PoseRange:
+    """ALMOST (III.5) widens the range by its tolerance less a margin, so the
+    range stays sound at its edge (the check holds the relation within the
+    tolerance itself): a tilt of up to ``tol - RANGE_ANGLE_MARGIN`` for ALIGNED
+    and FACING, else the feature up to ``tol - RANGE_MARGIN`` off the
+    constraint plane (either side)."""
     inner = rel.args[0]
     tol = float(rel.value)
     if inner.kind in ("ALIGNED+", "ALIGNED-", "FACING+", "FACING-"):
-        return replace(r, tilt=r.tilt + tol, relation=str(rel))
-    grown = BoxSet.of([Box.from_bounds(b.lo - [0, 0, tol], b.hi + [0, 0, tol]) for b in r.positions.boxes], dim=3)
+        return replace(r, tilt=r.tilt + max(0.0, tol - RANGE_ANGLE_MARGIN), relation=str(rel))
+    w = max(0.0, tol - RANGE_MARGIN)
+    grown = BoxSet.of([Box.from_bounds(b.lo - [0, 0, w], b.hi + [0, 0, w]) for b in r.positions.boxes], dim=3)
     return replace(r, positions=grown, relation=str(rel))
 
 
@@ -828,7 +838,9 @@ def _negated(inner: Relation, world: World, obj: str, rel: Relation) -> RangeSet
     """NOT (III.5): the complement of an *outer* range, so it stays sound.
 
     Pushed down by De Morgan through AND and OR.  Order relations complement
-    their outer box within :data:`UNIVERSE` (exact for a point feature).  The
+    their outer box, grown by ``m`` (2 RELATION_LENGTH_EPS + RANGE_MARGIN, so
+    the relation fails beyond its check's tolerance), within :data:`UNIVERSE`
+    (exact for a point feature up to that margin).  The
     rest are inner ranges of a point of the object, at any orientation:
     AGAINST, ALIGNED+/-, ALIGNED&CENTERED (and their ALMOST): my feature point
     off the constraint plane by more than the tolerance; OVERLAPS: my face's
@@ -846,7 +858,7 @@ def _negated(inner: Relation, world: World, obj: str, rel: Relation) -> RangeSet
                            tuple(Relation("NOT", (a,), span=a.span) for a in inner.args), span=inner.span)
         return compile_relation(flipped, world, obj)
     if kind in ORDER_RELATIONS or kind in WEAK_RELATIONS:
-        r = _order(inner, world, obj, outer=True)
+        r = _order(inner, world, obj, outer=True, margin=m)
         return RangeSet((replace(r, positions=r.positions.complement(UNIVERSE), free=True, tilt=0.0, relation=text),))
     tol = 0.0
     planar = inner

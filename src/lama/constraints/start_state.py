@@ -33,9 +33,14 @@ The RESOLUTION (the smallest step) would refuse starts that the hand's own
 error makes indistinguishable.  The vise's VG is one of the manipulator's axes
 (thesis appendix 1), so the same bound holds for the jaws.
 
-A part pushed against one jaw, or wider than the jaws' opening, overlaps the
-vise and is refused before these checks as overlapping it; the fingers are no
-solid of the cell, so a part off centre in the hand is refused here.
+These checks run before the cell's overlap check
+(:func:`lama.constraints.placement.build_world`): a part wider than the jaws'
+OPENING, or pushed against one jaw, overlaps the vise, and is refused here by
+the number that is wrong (the OPENING, or the part off the vise's centre), as a
+part too wide for the hand's G is, rather than as an overlap.  A part that is
+not between the jaws at all is refused as such, wherever it is: the distance
+reported is from the space between the jaws (fingers) to the part's bounding
+box, nearest point to nearest point.
 """
 
 from __future__ import annotations
@@ -120,10 +125,10 @@ def _check_held(world: World, cell: CellSpec) -> None:
         gap = np.maximum(np.maximum(lo - phi, plo - hi), 0.0)
         far = float(np.linalg.norm(gap))
         if far > world.manipulator.accuracy:
-            centre = (lo + hi) / 2.0 * k
             raise LamaModelError(
                 f"expected {spec.part}, HELD-BY HAND, between the fingers of the hand at its START "
-                f"(around {' '.join(f'{v:.4g}' for v in centre)} {u}), found it {far * k:.4g} {u} from them",
+                f"(the space between them: {_span_text(lo, hi, k, u)}), found {spec.part}'s bounding box "
+                f"({_span_text(plo, phi, k, u)}) {far * k:.4g} {u} from that space, nearest point to nearest point",
                 spec.span,
             )
     frame, g = world.start_hand()
@@ -160,10 +165,10 @@ def _check_clamped(world: World, cell: CellSpec) -> None:
         plo, phi = (np.asarray(b, dtype=float) for b in placed.part.bounds(placed.pose))
         far = float(np.linalg.norm(np.maximum(np.maximum(lo - phi, plo - hi), 0.0)))
         if far > world.manipulator.accuracy:
-            centre = (lo + hi) / 2.0 * k
             raise LamaModelError(
                 f"expected {spec.part}, CLAMPED-BY VISE, between the jaws of the vise "
-                f"(around {' '.join(f'{v:.4g}' for v in centre)} {u}), found it {far * k:.4g} {u} from them",
+                f"(the space between them: {_span_text(lo, hi, k, u)}), found {spec.part}'s bounding box "
+                f"({_span_text(plo, phi, k, u)}) {far * k:.4g} {u} from that space, nearest point to nearest point",
                 spec.span,
             )
     _check_fit(world, cell, specs, frame, (-half_l, half_l), (-half_h, half_h), g,
@@ -174,6 +179,11 @@ def _check_clamped(world: World, cell: CellSpec) -> None:
 def _holder(world: World, spec: PlaceSpec) -> str | None:
     placed = world.parts.get(spec.part)
     return None if placed is None else placed.holder
+
+
+def _span_text(lo, hi, k: float, u: str) -> str:
+    """A box as "x a to b, y c to d, z e to f u" in the cell's unit."""
+    return ", ".join(f"{n} {a * k:.4g} to {b * k:.4g}" for n, a, b in zip("xyz", lo, hi)) + f" {u}"
 
 
 def _unit(cell: CellSpec) -> tuple[float, str]:
