@@ -236,3 +236,14 @@ def test_a_vise_opening_too_tight_is_said_as_the_opening():
     assert e.value.message == ("expected the VISE's OPENING to match the width of VB across the jaws, 0.8 in "
                                "(within the ACCURACY 0.005 in), found 0.7 in")
     assert e.value.span.line == 8
+
+
+def test_a_cylinder_turns_about_its_own_axis_in_place():
+    """A true cylinder turned about its own axis stays where it is: a can free
+    to turn about Z may touch the wall beside it, and a roll lying on the table
+    is free to roll in place about its SIDE's axis (its sweep never goes into
+    the table)."""
+    model, world, reports = world_of("turn_in_place.lama")
+    assert world.parts["CAN"].pose.translation[:2] == pytest.approx([1.0 * INCH, 0.0], abs=1e-9)
+    assert world.parts["ROLL"].pose.translation == pytest.approx([-3 * INCH, 0.0, 0.5 * INCH], abs=1e-9)
+    assert_legal(model, world)

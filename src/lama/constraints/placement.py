@@ -490,11 +490,30 @@ SWEEP_TURNS = 64
 _SWEEP_DISC_SIDES = 64
 
 
-def _swept_cover(pts: np.ndarray, zlo: float, zhi: float, world: World, part: str, frame: Frame,
+def _hull_points(pts: np.ndarray) -> np.ndarray:
+    """The vertices of the 3-D convex hull of ``pts`` (all of them when flat)."""
+    try:
+        return pts[ConvexHull(pts).vertices]
+    except (QhullError, ValueError):
+        return pts
+
+
+def _on_axis(cyl, point: np.ndarray, direction: np.ndarray) -> bool:
+    """Whether a true cylinder's axis is the line through ``point`` along
+    ``direction`` (so a turn about it leaves the cylinder where it is)."""
+    axis = cyl.frame.axis(2)
+    if np.linalg.norm(np.cross(axis, direction)) > DIRECTION_EPS:
+        return False
+    off = cyl.frame.translation - point
+    return float(np.linalg.norm(off - (off @ direction) * direction)) <= LENGTH_EPS
+
+
+def _swept_cover(pieces, zlo: float, zhi: float, world: World, part: str, frame: Frame,
                  terms: list) -> tuple[np.ndarray, float, float]:
-    """Points whose convex hull holds the part (its pieces' vertices ``pts``,
-    at ``frame``) over every motion of the swept terms (FREE-TO-MOVE,
-    FREE-TO-ROTATE), and the z range it spans.
+    """The footprint (a convex polygon, CCW) that holds the part (its convex
+    ``pieces`` at ``frame``, their z from ``zlo`` to ``zhi``) over every motion
+    of the swept terms (FREE-TO-MOVE, FREE-TO-ROTATE), and the z range the
+    motions span.
 
     The motion is the one :func:`lama.constraints.evaluate.motion_of` gives
     the part at ``frame``; its axis moves with the part (a table axis through
@@ -502,53 +521,58 @@ def _swept_cover(pts: np.ndarray, zlo: float, zhi: float, world: World, part: st
     another part's is fixed, and for a translation only the direction
     matters), so the cover at origin (x, y) is this one shifted by (x, y).  A
     translation from ``lo`` to ``hi`` along d: the vertices at both ends (the
-    part's hull swept is exactly their hull).  A turn: the vertices at
-    :data:`SWEEP_TURNS` turns or fewer ``delta`` apart, and the same scaled
-    away from the axis by ``1 / cos(delta / 2)``, which bound every vertex's
-    arc; a full turn about a vertical axis is the circumscribed disc."""
-    try:
-        pts = pts[ConvexHull(pts).vertices]
-    except (QhullError, ValueError):
-        pass  # flat or too few points: keep them all
+    part's hull swept is exactly their hull).  A turn: each piece's vertices
+    at turns no more than 45 degrees and at most :data:`SWEEP_TURNS` steps
+    ``delta`` apart, and the same pushed out from the axis by
+    ``1 / cos(delta / 2)``, which bound every vertex's arc (a full turn about
+    a vertical axis: the polygon circumscribing the circle of the farthest
+    vertex); a true cylinder turned about its own axis stays where it is."""
     moved = world.moved(part, frame)
-    cover = [pts]
+    own = [(_hull_points(pc.outer.vertices), pc) for pc in pieces]
+    cover = [np.vstack([v for v, _ in own])]
     zs = [zlo, zhi]
     for t in terms:
         m = motion_of(t.relation, moved)
         d = m.direction
         if not m.rotation:
             for end in (m.lo, m.hi):
-                cover.append(pts + end * d)
+                cover.append(cover[0] + end * d)
                 zs.extend([zlo + end * d[2], zhi + end * d[2]])
             continue
-        rel = pts - m.point
-        along = rel @ d
-        radial = rel - np.outer(along, d)
-        r_max = float(np.linalg.norm(radial, axis=1).max()) if len(pts) else 0.0
         span = m.hi - m.lo
         vertical = abs(abs(float(d[2])) - 1.0) < DIRECTION_EPS
-        if vertical and span >= 2.0 * math.pi - RELATION_ANGLE_EPS:
-            k = _SWEEP_DISC_SIDES
-            a = 2.0 * math.pi * np.arange(k) / k
-            rr = r_max / math.cos(math.pi / k)
-            cover.append(np.column_stack([m.point[0] + rr * np.cos(a), m.point[1] + rr * np.sin(a),
-                                          np.full(k, m.point[2])]))
-            continue
-        want = math.sqrt(8.0 * RELATION_LENGTH_EPS / r_max) if r_max > LENGTH_EPS else span
-        n = max(math.ceil(span / (math.pi / 4.0)), min(SWEEP_TURNS, math.ceil(span / max(want, DIRECTION_EPS))), 1)
-        scale = 1.0 / math.cos(span / n / 2.0)
-        mine = []
-        for i in range(n + 1):
-            turned = m.displacement(m.lo + span * i / n).apply(pts)
-            rel_t = turned - m.point
-            along_t = np.outer(rel_t @ d, d)
-            mine.extend([turned, m.point + along_t + (rel_t - along_t) * scale])
-        cover.extend(mine)
-        if not vertical:
-            allp = np.vstack(mine)
-            zs.extend([float(allp[:, 2].min()), float(allp[:, 2].max())])
-    out = np.vstack(cover)
-    return out, min(zs), max(zs)
+        for pts, pc in own:
+            if pc.cylinder is not None and _on_axis(pc.cylinder, m.point, d):
+                continue  # invariant: its own vertices and heights are already in
+            rel = pts - m.point
+            radial = rel - np.outer(rel @ d, d)
+            r_max = float(np.linalg.norm(radial, axis=1).max())
+            if vertical and span >= 2.0 * math.pi - RELATION_ANGLE_EPS:
+                k = _SWEEP_DISC_SIDES
+                a = 2.0 * math.pi * np.arange(k) / k
+                rr = r_max / math.cos(math.pi / k)
+                cover.append(np.column_stack([m.point[0] + rr * np.cos(a), m.point[1] + rr * np.sin(a),
+                                              np.full(k, m.point[2])]))
+                continue
+            want = math.sqrt(8.0 * RELATION_LENGTH_EPS / r_max) if r_max > LENGTH_EPS else span
+            n = max(math.ceil(span / (math.pi / 4.0)), min(SWEEP_TURNS, math.ceil(span / max(want, DIRECTION_EPS))), 1)
+            scale = 1.0 / math.cos(span / n / 2.0)
+            mine = []
+            for i in range(n + 1):
+                turned = m.displacement(m.lo + span * i / n).apply(pts)
+                rel_t = turned - m.point
+                along_t = np.outer(rel_t @ d, d)
+                mine.extend([turned, m.point + along_t + (rel_t - along_t) * scale])
+            mine = np.vstack(mine)
+            cover.append(mine)
+            if not vertical:
+                zs.extend([float(mine[:, 2].min()), float(mine[:, 2].max())])
+    xy = np.vstack(cover)[:, :2]
+    try:
+        xy = xy[ConvexHull(xy).vertices]
+    except (QhullError, ValueError):
+        pass
+    return convex_hull_2d(xy), min(zs), max(zs)
 
 
 def _frame_box(world: World, part: str, near: np.ndarray, reach: float) -> list:
@@ -673,8 +697,7 @@ def solve_placement(world: World, spec: PlaceSpec, options: PlacementOptions | N
             # The part over its motions: its cover must be free of every
             # solid its sweep spans (so the part itself is), its origin where
             # the part alone may stand.
-            cover, zlo, zhi = _swept_cover(pts, zlo, zhi, world, spec.part, frame, swept)
-            target = convex_hull_2d(cover[:, :2])
+            target, zlo, zhi = _swept_cover(pieces, zlo, zhi, world, spec.part, frame, swept)
             if within_rule:
                 bounds = Box.from_bounds(region.lo[:2] - footprint.min(axis=0), region.hi[:2] - footprint.max(axis=0))
             area = Box.from_bounds(np.min(frame_box, axis=0) + target.min(axis=0) - _FRAME_MARGIN,
