@@ -124,8 +124,10 @@ def test_a_motion_keeps_the_part_where_it_can_make_it(relation, near, x):
                                                      f"{relation} (NEAR {near[0]} {near[1]})")
     model, world, reports = world_of_text(text)
     g = world.parts["G"].pose.translation
-    # The cover of a turn bounds each corner's arc from outside: a few um of excess.
-    assert g[0] == pytest.approx(x, abs=2e-5 if "ROTATE" in relation else 1e-9)
+    # The cover of a turn bounds each corner's arc from outside, within about 1 um.
+    assert g[0] == pytest.approx(x, abs=2e-6 if "ROTATE" in relation else 1e-9)
+    if "ROTATE" in relation:
+        assert g[0] <= x + 1e-9  # never nearer the wall than the true sweep allows
     assert_legal(model, world)
 
 

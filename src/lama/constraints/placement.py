@@ -485,8 +485,9 @@ def _centre_of_mass(part: Part) -> np.ndarray:
 #: (:func:`_swept_cover`); fewer where the cover's excess stays within
 #: RELATION_LENGTH_EPS.
 SWEEP_TURNS = 64
-#: Sides of the polygon circumscribing the disc a full turn about a vertical
-#: axis sweeps.
+#: Fewest sides of the polygon circumscribing the disc a full turn about a
+#: vertical axis sweeps (more where it would stand over RELATION_LENGTH_EPS
+#: outside the circle).
 _SWEEP_DISC_SIDES = 64
 
 
@@ -548,7 +549,8 @@ def _swept_cover(pieces, zlo: float, zhi: float, world: World, part: str, frame:
             radial = rel - np.outer(rel @ d, d)
             r_max = float(np.linalg.norm(radial, axis=1).max())
             if vertical and span >= 2.0 * math.pi - RELATION_ANGLE_EPS:
-                k = _SWEEP_DISC_SIDES
+                # Enough sides that the polygon stands within RELATION_LENGTH_EPS of the circle.
+                k = max(_SWEEP_DISC_SIDES, math.ceil(math.pi / math.sqrt(2.0 * RELATION_LENGTH_EPS / max(r_max, LENGTH_EPS))))
                 a = 2.0 * math.pi * np.arange(k) / k
                 rr = r_max / math.cos(math.pi / k)
                 cover.append(np.column_stack([m.point[0] + rr * np.cos(a), m.point[1] + rr * np.sin(a),
