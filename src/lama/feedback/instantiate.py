@@ -47,7 +47,7 @@ from lama.geometry.frame import Frame
 from lama.geometry.primitives import Cylinder
 from lama.llama import tree as T
 from lama.spatial.world import World
-from lama.strategy.choose import _Context, _in_material, mouth, solid
+from lama.strategy.choose import in_material, measures, mouth, solid
 from lama.strategy.expand import Expansion, ExpandedStep, roles
 from lama.strategy.plan import PlanStep
 from lama.strategy import tree as S
@@ -190,7 +190,7 @@ def instantiate_insert(step: PlanStep, plan_name: str, expansion: Expansion, wor
         raise InstantiationError(f"expected the peg {peg_ref} in the hand (a held hole, or a GRASP first, is not "
                                  f"instantiated yet), found it held by {holder or 'nothing'}", step_name, span)
     peg_name, hole_name = roles(expansion.strategy)
-    ctx = _Context(world, {peg_name: peg_ref, hole_name: hole_ref}, (peg_name, hole_name))
+    ctx = measures(world, {peg_name: peg_ref, hole_name: hole_ref}, (peg_name, hole_name))
     m = mouth(world, hole, peg.centre)
     r_h, r_p = m.radius, float(peg.primitive.radius)
     clearance = ctx.clearance(peg_name, hole_name)
@@ -213,7 +213,7 @@ def instantiate_insert(step: PlanStep, plan_name: str, expansion: Expansion, wor
     hole_ends = {n: hole.primitive.feature(n).transformed(hole.frame) for n in ("TOP", "BOTTOM")}
     mouth_name = min(hole_ends, key=lambda n: float(np.linalg.norm(hole_ends[n].center - m.centre)))
     far = hole_ends["BOTTOM" if mouth_name == "TOP" else "TOP"]
-    if not bool(_in_material(world, hole.part, (far.center + far.normal * SURFACE_PROBE_DEPTH)[None, :])[0]):
+    if not bool(in_material(world, hole.part, (far.center + far.normal * SURFACE_PROBE_DEPTH)[None, :])[0]):
         raise InstantiationError(f"expected a blind hole (PUSH-INTO stops on its bottom), found {hole_ref} open at "
                                  "both ends: through holes are not instantiated yet", step_name, span)
     depth = float(hole.primitive.length)

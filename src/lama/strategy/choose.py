@@ -152,7 +152,10 @@ def operand_types(world: World, ref: Ref) -> tuple[str, ...]:
     return (name,) if name in HOLE_TYPES else (name, "PART")
 
 
-def _in_material(world: World, part: str, points: np.ndarray) -> np.ndarray:
+def in_material(world: World, part: str, points: np.ndarray) -> np.ndarray:
+    """Which of ``points`` (table frame, metres) lie in the material of the
+    part ``part`` at its pose in ``world`` (its exact convex pieces, within
+    :data:`lama.tolerances.LENGTH_EPS`)."""
     placed = world.placed(part)
     local = placed.pose.inverse().apply(points)
     inside = np.zeros(len(local), dtype=bool)
@@ -168,7 +171,7 @@ def mouth(world: World, hole: Solid, toward: np.ndarray | None = None) -> Mouth:
     for n in names:
         f = hole.primitive.feature(n).transformed(hole.frame)
         beyond = f.center + f.normal * SURFACE_PROBE_DEPTH
-        faces.append((f, not bool(_in_material(world, hole.part, beyond[None, :])[0])))
+        faces.append((f, not bool(in_material(world, hole.part, beyond[None, :])[0])))
     open_faces = [f for f, is_open in faces if is_open] or [f for f, _ in faces]
     if toward is None or len(open_faces) == 1:
         f = open_faces[0]
@@ -188,8 +191,10 @@ def _lateral(axis: np.ndarray) -> list[np.ndarray]:
     return [math.cos(t) * u + math.sin(t) * v for t in np.linspace(0.0, 2 * math.pi, _CLEARANCE_DIRECTIONS, endpoint=False)]
 
 
-class _Context:
-    """The measures of one binding of a strategy's arguments."""
+class Measures:
+    """The measures of one binding of a strategy's arguments (the module notes):
+    ``binding`` maps each argument to the path it names, ``roles`` names the
+    peg's and the hole's argument (:func:`lama.strategy.expand.roles`)."""
 
     def __init__(self, world: World, binding: Mapping[str, Ref], roles: tuple[str | None, str | None]):
         self.world = world
@@ -246,6 +251,20 @@ class _Context:
         return float(min(b[1] - b[0]))
 
 
+def measures(world: World, binding: Mapping[str, Ref], roles: tuple[str | None, str | None] | None = None) -> Measures:
+    """The measures (CLEARANCE, LATERAL-ERROR, RADIUS, WIDTH, the mouth) of the
+    strategy arguments ``binding`` names in ``world``; ``roles``: the peg's and
+    the hole's argument (default: the binding's first two, in order)."""
+    if roles is None:
+        names = list(binding)
+        roles = (names[0] if names else None, names[1] if len(names) > 1 else None)
+    return Measures(world, binding, roles)
+
+
+#: The former private name of :class:`Measures` (tests/strategy import it).
+_Context = Measures
+
+
 def _text(value: float, dim: str, unit: str) -> str:
     if dim == "length":
         return f"{value / LENGTH_UNITS[unit]:.6g} {UNIT_ABBREVIATION[unit]}"
@@ -254,7 +273,7 @@ def _text(value: float, dim: str, unit: str) -> str:
     return f"{value:.6g}"
 
 
-def measure(expr, ctx: _Context, unit: str) -> tuple[float, str, str]:
+def measure(expr, ctx: Measures, unit: str) -> tuple[float, str, str]:
     """(SI value, dimension, how it reads) of a PRE-REQ's value."""
     if isinstance(expr, Quantity):
         return expr.value, expr.dimension, _text(expr.value, expr.dimension, unit)
@@ -310,7 +329,7 @@ _OPS = {"<": lambda a, b: a < b, ">": lambda a, b: a > b, "<=": lambda a, b: a <
         "=": lambda a, b: abs(a - b) <= LENGTH_EPS}
 
 
-def holds(test: Test, ctx: _Context, unit: str) -> tuple[bool, str]:
+def holds(test: Test, ctx: Measures, unit: str) -> tuple[bool, str]:
     """Whether a PRE-REQ holds for one binding, and why."""
     try:
         return _holds(test, ctx, unit)
@@ -318,7 +337,7 @@ def holds(test: Test, ctx: _Context, unit: str) -> tuple[bool, str]:
         return False, str(e)
 
 
-def _holds(test: Test, ctx: _Context, unit: str) -> tuple[bool, str]:
+def _holds(test: Test, ctx: Measures, unit: str) -> tuple[bool, str]:
     if isinstance(test, Compare):
         a, _, ta = measure(test.left, ctx, unit)
         b, _, tb = measure(test.right, ctx, unit)
@@ -358,7 +377,7 @@ def _holds(test: Test, ctx: _Context, unit: str) -> tuple[bool, str]:
     raise LamaModelError(f"expected a PRE-REQ, found {test!r}", getattr(test, "span", None))
 
 
-def _surface_around(ctx: _Context, hole: str, d: float) -> tuple[bool, str]:
+def _surface_around(ctx: Measures, hole: str, d: float) -> tuple[bool, str]:
     m = ctx.mouth_of(hole)
     h = ctx.solids[hole]
     pts, dirs = [], []
@@ -368,7 +387,7 @@ def _surface_around(ctx: _Context, hole: str, d: float) -> tuple[bool, str]:
         for rho in (rim + d / 2.0, rim + d):
             pts.append(m.centre - m.normal * SURFACE_PROBE_DEPTH + u * rho)
             dirs.append(u)
-    inside = _in_material(ctx.world, h.part, np.array(pts))
+    inside = in_material(ctx.world, h.part, np.array(pts))
     if inside.all():
         return True, ""
     miss = int(np.argmin(inside))
@@ -412,7 +431,7 @@ def applicable(strategy: Strategy | Expansion, step: PlanStep, world: World, lib
     rs = roles(s)
     params = list(bound)
     for combo in itertools.product(*(bound[p] for p in params)):
-        ctx = _Context(world, dict(zip(params, combo)), rs)
+        ctx = Measures(world, dict(zip(params, combo)), rs)
         for t in x.prereqs:
             good, why = holds(t, ctx, unit)
             ok = ok and good
