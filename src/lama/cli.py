@@ -594,6 +594,19 @@ def cmd_plot(args) -> int:
     _not_an_input(args.output, "-o", args.trace)
     if Path(args.output).suffix.lower() not in (".svg", ".png", ".pdf"):
         raise LamaUserError(f"expected an output file ending in .svg, .png or .pdf, found {Path(args.output).name}")
+    if args.contacts:  # a plan: compiled here, its motions' contact histories drawn
+        from lama.feedback.compile import compile_plan
+        from lama.view.contacts_plot import write_contacts_plot
+
+        panels = write_contacts_plot(compile_plan(args.trace), args.output)
+        doc = {"plan": str(args.trace), "output": str(args.output),
+               "motions": [{"at": p.at, "kind": p.kind, "unit": p.unit, "length": p.length,
+                            "contacts": [{"moving": b.moving, "world": b.world, "classes": list(b.classes),
+                                          "earliest": b.earliest, "latest": b.latest} for b in p.bars],
+                            "windows": [list(w) for w in p.windows]} for p in panels]}
+        _emit(args, doc, f"wrote {args.output}: {len(panels)} motions, "
+                         f"{sum(len(p.bars) for p in panels)} predicted contacts")
+        return EXIT_OK
     trace = read_trace(args.trace)
     spans = write_forces_plot(trace, args.output)
     doc = {"trace": str(args.trace), "output": str(args.output), "motions": spans, "duration_s": trace.duration}
@@ -712,7 +725,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plot", help="plot a trace's forces, torques and displacements over time "
                                      "(needs lama-assembly[plots])")
-    pl.add_argument("trace", metavar="TRACE")
+    pl.add_argument("trace", metavar="TRACE", help="a run's trace (lama run --trace), or with --contacts a plan")
+    pl.add_argument("--contacts", action="store_true",
+                    help="plot each motion's predicted contacts (the plan compiled, thesis V.2.2) and its CONTACT? tests")
     pl.add_argument("-o", "--output", required=True, help="output file (.svg, .png, .pdf)")
     pl.add_argument("--json", action="store_true", help="print one JSON document")
     pl.set_defaults(func=cmd_plot)
