@@ -9,6 +9,17 @@ sampler: the kinematic and the physical backend are both built from the
 from the same sampled world for the same seed, and a trial draws the
 uncertainty exactly once.
 
+A :class:`Fault` (``lama verify --fault``, docs/verify.md) is an error
+beyond the declared ones, injected into the real world of the start while the
+program keeps believing the nominal one: ``missing:PART`` (the part is not
+there), ``misplaced:PART`` (off by :data:`MISPLACED_FACTOR` times its declared
+UNCERTAINTY, each bound's sign drawn), ``oversize:PART`` (every length of the
+part :data:`OVERSIZE_FACTOR` times as long), ``slip`` (the grip's friction
+halved: not a pose, so :attr:`StartState.fault` carries it to whoever builds
+the backend's options).  A fault's signs come from a generator of their own
+(seeded by ``(seed, 1)``), so a start with a fault draws every declared error
+exactly as the same seed does without it.
+
 The distribution (every draw uniform, from ``numpy.random.default_rng(seed)``,
 in this order):
 
@@ -51,8 +62,10 @@ from typing import Mapping
 
 import numpy as np
 
-from lama.errors import LamaModelError
+from lama.errors import LamaModelError, LamaUserError
 from lama.geometry.frame import Frame, rot_x, rot_y, rot_z
+from lama.geometry.parts import Part
+from lama.geometry.primitives import Cuboid, Cylinder
 from lama.sim.protocol import axis_limits, default_start
 from lama.spatial.world import World
 from lama.tolerances import LENGTH_EPS
@@ -65,6 +78,44 @@ SENSOR_BIAS_TORQUE = 2e-4
 
 #: The hand's translation axes, which carry the positioning error.
 HAND_TRANSLATIONS = ("X", "Y", "Z")
+
+#: The faults a start can inject (:class:`Fault`), and whether each names a part.
+FAULT_KINDS = {"missing": True, "misplaced": True, "oversize": True, "slip": False}
+#: ``misplaced:PART``: the part is off by this many times each of its declared
+#: UNCERTAINTY bounds (issue 13: "off by three times its declared uncertainty").
+MISPLACED_FACTOR = 3.0
+#: ``oversize:PART``: every length of the part this many times as long (2 % larger).
+OVERSIZE_FACTOR = 1.02
+#: ``slip``: the grip's friction is this fraction of its own (halved).
+SLIP_FRICTION_FACTOR = 0.5
+
+
+@dataclass(frozen=True)
+class Fault:
+    """An error beyond the declared ones (the module notes): ``kind`` one of
+    :data:`FAULT_KINDS`, ``part`` the part it is about (None for ``slip``)."""
+
+    kind: str
+    part: str | None = None
+
+    def __post_init__(self):
+        if self.kind not in FAULT_KINDS:
+            raise LamaUserError(f"expected a fault ({', '.join(k + (':PART' if v else '') for k, v in FAULT_KINDS.items())}), "
+                                f"found {self.kind}")
+        if FAULT_KINDS[self.kind] and not self.part:
+            raise LamaUserError(f"expected {self.kind}:PART, naming the part, found {self.kind} alone")
+        if not FAULT_KINDS[self.kind] and self.part:
+            raise LamaUserError(f"expected {self.kind} alone, found {self.kind}:{self.part}")
+
+    @classmethod
+    def parse(cls, text: str) -> "Fault":
+        """``missing:PIN``, ``misplaced:BLOCK``, ``oversize:PIN``, ``slip`` (part names
+        are upper-cased, as the reader does)."""
+        kind, _, part = text.strip().partition(":")
+        return cls(kind.strip().lower(), part.strip().upper() or None)
+
+    def __str__(self) -> str:
+        return self.kind + (f":{self.part}" if self.part else "")
 
 
 @dataclass(frozen=True)
@@ -111,6 +162,8 @@ class StartState:
     part_errors: Mapping[str, Frame]
     vise_error: Frame
     _noise: Mapping = field(default_factory=dict, repr=False, compare=False)
+    #: The fault injected into ``world`` (None: none; see :class:`Fault`).
+    fault: Fault | None = None
 
     def __post_init__(self):
         for name in ("commanded", "axes", "part_errors", "_noise"):
@@ -144,8 +197,9 @@ class StartState:
             "parts": {n: {"displacement": lengths(self.world.parts[n].pose.translation
                                                   - self.nominal.parts[n].pose.translation),
                           "rotation": [[float(v) for v in row] for row in e.rotation]}
-                      for n, e in self.part_errors.items()},
+                      for n, e in self.part_errors.items() if n in self.world.parts},
             "vise_error": lengths(self.vise_error.translation),
+            "fault": str(self.fault) if self.fault is not None else None,
         }
 
 
@@ -183,12 +237,15 @@ def _drawn_parts(world: World) -> list[str]:
 
 
 def draw_start(world: World, seed: int, sampling: Sampling = Sampling(),
-               start: Mapping[str, float] | None = None) -> StartState:
+               start: Mapping[str, float] | None = None, fault: Fault | None = None) -> StartState:
     """Draw a trial's start from ``world``'s declared errors (the module notes).
 
     ``start``: the commanded axes (default: the cell's MANIPULATOR START, else
-    :func:`lama.sim.protocol.default_start`).
+    :func:`lama.sim.protocol.default_start`); ``fault``: an error beyond the
+    declared ones, injected into the real world (:class:`Fault`).
     """
+    if fault is not None:
+        _check_fault(world, fault)
     rng = np.random.default_rng(seed)
     commanded = commanded_start(world, start)
     acc = world.manipulator.accuracy if sampling.positioning_error else 0.0
@@ -220,8 +277,18 @@ def draw_start(world: World, seed: int, sampling: Sampling = Sampling(),
                 errors[name] = err
             else:
                 vise = err
+    if fault is not None and fault.kind == "misplaced":
+        err = _misplaced(world, fault.part, np.random.default_rng((seed, 1)))
+        if world.parts[fault.part].holder == "VISE":
+            vise = err
+        else:
+            errors[fault.part] = err
     vise = vise if vise is not None else Frame.identity()
     true = _apply(world, hand, errors, vise)
+    if fault is not None and fault.kind == "missing":
+        true = _without(true, fault.part)
+    elif fault is not None and fault.kind == "oversize":
+        true = _oversized(true, fault.part, OVERSIZE_FACTOR)
     axes = dict(commanded)
     for i, axis in enumerate(HAND_TRANSLATIONS):
         axes[axis] = commanded[axis] + hand[i]
@@ -229,7 +296,98 @@ def draw_start(world: World, seed: int, sampling: Sampling = Sampling(),
         if world.parts[name].holder == "VISE" and vise != Frame.identity():
             errors[name] = vise
     return StartState(seed, sampling, world, true, commanded, axes, hand, bias, errors, vise,
-                      rng.bit_generator.state)
+                      rng.bit_generator.state, fault)
+
+
+def _check_fault(world: World, fault: Fault) -> None:
+    """Refuse a fault the cell cannot have: an unknown part; a part misplaced
+    that declares no UNCERTAINTY, or whose pose no start draws."""
+    if fault.part is None:
+        return
+    if fault.part not in world.parts:
+        raise LamaUserError(f"expected a part of the cell in --fault {fault} ({', '.join(sorted(world.parts)) or 'none'}), "
+                            f"found {fault.part}")
+    placed = world.parts[fault.part]
+    if fault.kind == "misplaced":
+        u = placed.uncertainty
+        if u.position == 0.0 and u.angle == 0.0 and u.tilt == 0.0:
+            raise LamaUserError(f"expected misplaced:PART to name a part that declares an UNCERTAINTY, "
+                                f"found {fault.part}, which declares none")
+        if placed.holder not in (None, "VISE"):
+            raise LamaUserError(f"expected misplaced:PART to name a part resting or clamped in the vise, "
+                                f"found {fault.part}, held by {placed.holder}")
+
+
+def _misplaced(world: World, name: str, rng: np.random.Generator) -> Frame:
+    """The error of ``misplaced:name``: every declared bound times
+    :data:`MISPLACED_FACTOR`, each with a drawn sign (a resting part along x and
+    y and about the vertical, a clamped one also along z and tilted), through
+    the part's origin, as :func:`draw_start` draws its errors."""
+    placed = world.parts[name]
+    u, k = placed.uncertainty, MISPLACED_FACTOR
+
+    def signed(bound: float) -> float:
+        return float(rng.choice((-1.0, 1.0))) * k * bound
+
+    resting = placed.holder is None
+    d = np.array([signed(u.position) for _ in range(3)])
+    yaw = signed(u.angle)
+    tx, ty = signed(u.tilt), signed(u.tilt)
+    if resting:
+        d[2] = 0.0
+        tx = ty = 0.0
+    rot = rot_z(yaw) @ rot_y(ty) @ rot_x(tx)
+    p = placed.pose.translation
+    return Frame(rot, d + p - rot @ p, check=False)
+
+
+def _without(world: World, name: str) -> World:
+    """``world`` with the part ``name`` gone; what it carried is carried by nothing."""
+    parts = {n: (replace(p, holder=None) if p.holder == name else p) for n, p in world.parts.items() if n != name}
+    return replace(world, parts=parts)
+
+
+def _scaled_frame(f: Frame, k: float) -> Frame:
+    return Frame(f.rotation, np.asarray(f.translation) * k, check=False)
+
+
+def _scaled_part(part: Part, k: float) -> Part:
+    """``part`` scaled by ``k`` about its own frame: every primitive's lengths and
+    every object's offset (a similarity, so links and nested parts stay true)."""
+    def prim(p):
+        if isinstance(p, Cuboid):
+            return replace(p, x=p.x * k, y=p.y * k, z=p.z * k)
+        if isinstance(p, Cylinder):
+            return replace(p, radius=p.radius * k, length=p.length * k)
+        raise LamaModelError(f"expected a CYL or RECT primitive to scale, found {type(p).__name__}")
+
+    objects = tuple(replace(o, primitive=prim(o.primitive), frame=_scaled_frame(o.frame, k),
+                            link=_scaled_frame(o.link, k)) for o in part.objects)
+    return replace(part, objects=objects, subparts={n: _scaled_part(s, k) for n, s in part.subparts.items()})
+
+
+def _oversized(world: World, name: str, k: float) -> World:
+    """``world`` with the part ``name`` ``k`` times as large, about its origin; a
+    part resting on something is raised so that its lowest point stays where it
+    was (it still rests, and sinks into nothing), a part in the vise widens the
+    jaws' opening by its growth across them (the jaws still close on it)."""
+    placed = world.parts[name]
+    big = _scaled_part(placed.part, k)
+    lo0, hi0 = placed.part.bounds(placed.pose)
+    lo1, hi1 = big.bounds(placed.pose)
+    pose = placed.pose
+    if placed.holder is None:
+        pose = Frame.translation_only((0.0, 0.0, float(lo0[2] - lo1[2]))) @ pose
+    parts = dict(world.parts)
+    parts[name] = replace(placed, part=big, pose=pose)
+    out = replace(world, parts=parts)
+    if placed.holder == "VISE" and world.vise is not None and "VISE" in world.fixtures:
+        grow = float((hi1[1] - lo1[1]) - (hi0[1] - lo0[1]))
+        vise = replace(world.vise, opening=world.vise.gap + grow)
+        fixtures = dict(out.fixtures)
+        fixtures["VISE"] = replace(fixtures["VISE"], part=vise.part())
+        out = replace(out, vise=vise, fixtures=fixtures)
+    return out
 
 
 def nominal_start(world: World, start: Mapping[str, float] | None = None, seed: int = 0) -> StartState:
@@ -258,7 +416,12 @@ def _apply(world: World, hand: tuple[float, float, float], errors: Mapping[str, 
 
 
 __all__ = [
+    "FAULT_KINDS",
+    "Fault",
     "HAND_TRANSLATIONS",
+    "MISPLACED_FACTOR",
+    "OVERSIZE_FACTOR",
+    "SLIP_FRICTION_FACTOR",
     "SENSOR_BIAS_FORCE",
     "SENSOR_BIAS_TORQUE",
     "Sampling",

@@ -38,15 +38,15 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Callable, Mapping
 
-from lama.constraints.evaluate import Verdict, evaluate
+from lama.constraints.evaluate import Finding, Verdict, evaluate
 from lama.constraints.relations import Relation
 from lama.errors import SourceSpan
-from lama.llama.errors import LimitExceeded, LlamaRuntimeError
+from lama.llama.errors import LimitExceeded, LlamaRuntimeError, ProgramError
 from lama.llama.interpreter import MotionRecord, RunOptions, SampleRecord, run_program
 from lama.llama.tree import Program
 from lama.sim.protocol import Forces, PenetrationReport
 from lama.sim.registry import build_backend
-from lama.sim.start import Sampling, StartState, draw_start
+from lama.sim.start import Fault, Sampling, StartState, draw_start
 from lama.spatial.world import World
 from lama.tolerances import RELATION_ANGLE_EPS, RELATION_LENGTH_EPS
 from lama.units import UNIT_ABBREVIATION, length_from_si
@@ -78,6 +78,14 @@ class Goal:
     def judge(self, world: World) -> Verdict:
         return evaluate(self.relation, world, self.length_tol, self.angle_tol)
 
+    def judge_final(self, world: World) -> Verdict:
+        """:meth:`judge` on a trial's final world, where a part the goal names may
+        be gone (``--fault missing:PART``): then it does not hold."""
+        gone = sorted({r.path[0] for r in self.relation.refs()} - set(world.names()))
+        if gone:
+            return Verdict(False, 0.0, 0.0, (Finding((f"{', '.join(gone)} not in the cell",)),))
+        return self.judge(world)
+
 
 @dataclass(frozen=True)
 class GoalVerdict:
@@ -99,7 +107,10 @@ class Trial:
     given (metres), a trial whose deepest penetration between two parts passes
     it has not assembled (a soft contact's false pass, ../shared/PHYSICS.md);
     ``start``: the commanded axes (None: the cell's MANIPULATOR START);
-    ``unit``: the cell's unit, which the trial's messages speak.
+    ``unit``: the cell's unit, which the trial's messages speak; ``fault``: an
+    error beyond the declared ones, injected into the start
+    (:class:`lama.sim.start.Fault`; its ``slip`` is the backend's options',
+    which the caller sets).
     """
 
     program: Program
@@ -113,6 +124,7 @@ class Trial:
     max_penetration: float | None = None
     start: Mapping[str, float] | None = None
     unit: str = "M"
+    fault: Fault | None = None
 
 
 @dataclass(frozen=True)
@@ -132,6 +144,9 @@ class TrialResult:
     trace: tuple[MotionRecord, ...]
     start: StartState = field(repr=False)
     final: World = field(repr=False)
+    #: The ERROR was the program's own ``(ERROR ...)`` (a detected failure),
+    #: not a motion the backend refused or a type error.
+    raised_by_program: bool = False
 
     @property
     def assembled(self) -> bool:
@@ -158,6 +173,7 @@ class TrialResult:
         return {
             "backend": self.backend, "seed": self.seed, "outcome": self.outcome.value, "message": self.message,
             "at": str(self.span) if self.span else None, "unit": unit,
+            "raised_by_program": self.raised_by_program,
             "goals": [{"relation": g.goal.text, **g.verdict.to_dict(unit)} for g in self.goals],
             "penetration": {
                 "between_parts": length(self.penetration_between_parts),
@@ -206,18 +222,19 @@ def run_trial(trial: Trial, on_motion: Callable[[MotionRecord], None] | None = N
     for a trace that can be replayed (docs/views.md)."""
     for goal in trial.goals:  # a goal naming what the cell lacks is refused before anything runs
         goal.judge(trial.world)
-    start = draw_start(trial.world, trial.seed, trial.sampling, trial.start)
+    start = draw_start(trial.world, trial.seed, trial.sampling, trial.start, trial.fault)
     began = time.perf_counter()
     backend = build_backend(trial.backend, start, trial.options)
-    outcome, message, span = Outcome.ASSEMBLED, "", None
+    outcome, message, span, own = Outcome.ASSEMBLED, "", None, False
     try:
         result = run_program(trial.program, backend, trial.run, on_motion, on_sample)
         trace, simulated = result.trace, result.time
     except LlamaRuntimeError as e:
         outcome = Outcome.LIMIT if isinstance(e, LimitExceeded) else Outcome.ERROR
         message, span, trace, simulated = e.message, e.span, e.trace, e.time
+        own = isinstance(e, ProgramError)
     final = backend.world
-    verdicts = tuple(GoalVerdict(g, g.judge(final)) for g in trial.goals)
+    verdicts = tuple(GoalVerdict(g, g.judge_final(final)) for g in trial.goals)
     penetration = backend.penetration
     if outcome is Outcome.ASSEMBLED:
         missed = [g.goal.text for g in verdicts if not g.holds]
@@ -231,7 +248,7 @@ def run_trial(trial: Trial, on_motion: Callable[[MotionRecord], None] | None = N
                        f"beyond the trial's bound of {length_from_si(trial.max_penetration, trial.unit):.3g} {u}")
     wall = time.perf_counter() - began
     return TrialResult(trial.backend, trial.seed, outcome, message, span, verdicts, penetration,
-                       backend.peak_forces, float(simulated), wall, tuple(trace), start, final)
+                       backend.peak_forces, float(simulated), wall, tuple(trace), start, final, own)
 
 
 __all__ = ["Goal", "GoalVerdict", "Outcome", "Trial", "TrialResult", "run_trial"]
