@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import re
 import subprocess
+import tempfile
 import sys
 from pathlib import Path
 
@@ -17,7 +18,7 @@ import pytest
 
 from lama.cli import main
 from lama.constraints.placement import build_world
-from lama.errors import LamaError, LamaUserError
+from lama.errors import LamaError
 from lama.geometry.mesh import part_mesh
 from lama.geometry.parts import resolve
 from lama.read.model import load
@@ -44,10 +45,9 @@ def test_every_cell_and_plan_gets_a_scene(path):
         return
     try:
         world, _ = build_world(model.cell, dict(model.parts))
-    except LamaUserError:
-        raise
-    except LamaError:  # an unsatisfiable cell: lama check fails on it too, and so does lama view (exit 1)
-        assert "unsatisfiable" in path.name
+    except LamaError:  # a cell made to fail (no room, a start the hand cannot hold): lama view fails as lama check does
+        check, view = _lama("check", path), _lama("view", path, "-o", Path(tempfile.mkdtemp()) / "v.html")
+        assert check.returncode in (1, 2) and view.returncode == check.returncode, (check.stderr, view.stderr)
         return
     scene = view_scene(model, world, path.name)
     names = [s["name"] for s in scene["solids"]]
