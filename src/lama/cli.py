@@ -638,6 +638,132 @@ def cmd_compile(args) -> int:
     return EXIT_OK
 
 
+def _verify_subjects(args):
+    """(campaign's subjects, the file whose cell they run in, the goals' texts,
+    the programs to keep under --out) of ``lama verify``'s input."""
+    from lama.errors import LamaUserError
+    from lama.verify.campaign import Subject
+
+    path = _readable(args.input)
+    goals = list(args.goal or ())
+    keep: dict[str, str] = {}
+    plan = None
+    if not path.endswith(".llama"):
+        from lama.read.model import load
+
+        model = load(path)
+        if model.assemblies:
+            plan = model
+        elif model.cell is None:
+            raise LamaUserError(f"expected a plan (an ASSEMBLY) or a LLAMA program (.llama), found {path} with neither")
+    if plan is not None:
+        from lama.constraints.evaluate import relation_text
+        from lama.feedback.compile import compile_plan
+        from lama.read.model import load_plan
+
+        if args.cell:
+            raise LamaUserError(f"expected --cell only with a program, found a plan, {path}, which names its own cell")
+        plan_value, model = load_plan(path)
+        compiled = compile_plan(path)
+        subjects = [Subject("program", compiled.text, path)]
+        keep["program.llama"] = compiled.text
+        if not goals:  # the last step that says what it achieves (docs/verify.md)
+            last = [s for s in plan_value.steps if s.such_that is not None]
+            if last:
+                goals = [relation_text(last[-1].such_that, model.unit)]
+        cell = path
+    else:
+        if not args.cell:
+            raise LamaUserError(f"expected --cell CELL for the program {path}")
+        from lama.llama import read_file
+
+        read_file(path)  # a malformed program is refused before anything runs
+        subjects = [Subject("program", Path(path).read_text(encoding="utf-8"), path)]
+        cell = _readable(args.cell)
+    if args.baseline is not None:
+        if args.baseline == "":
+            raise LamaUserError("expected --baseline PROGRAM: lama compile --no-feedback, which would write the "
+                                "position-only program from the plan, is not there yet (docs/verify.md)")
+        from lama.llama import read_file
+
+        base = _readable(args.baseline)
+        read_file(base)
+        subjects.append(Subject("baseline", Path(base).read_text(encoding="utf-8"), base))
+    return tuple(subjects), cell, tuple(goals), keep
+
+
+def cmd_verify(args) -> int:
+    """Run a plan's compiled program, or a LLAMA program, over many seeds and say how
+    often it works (docs/verify.md)."""
+    from lama.errors import LamaUserError
+    from lama.sim.start import Fault
+    from lama.verify.campaign import (DETECTED, SUMMARY_FILE, UNDETECTED, Campaign, TrialLog, run_campaign,
+                                      summarise)
+
+    if args.trials < 1:
+        raise LamaUserError(f"expected --trials N with N at least 1, found {args.trials}")
+    if args.workers < 1:
+        raise LamaUserError(f"expected --workers K with K at least 1, found {args.workers}")
+    if args.resume and not args.out:
+        raise LamaUserError("expected --out DIR with --resume (the folder of the campaign to continue)")
+    if args.out:
+        _writable(args.out, folder=True)
+    fault = str(Fault.parse(args.fault)) if args.fault else None
+    subjects, cell, goals, keep = _verify_subjects(args)
+    campaign = Campaign(subjects, cell, goals, args.backend, fault)
+    seeds = range(args.seed, args.seed + args.trials)
+    from lama.verify.campaign import prepare
+
+    prepare(campaign)  # the cell, the goals and the fault checked before anything is written
+    log = TrialLog(args.out, campaign, seeds, resume=args.resume) if args.out else None
+    done = log.done() if log is not None else set()
+    if log is not None:
+        for name, text in keep.items():
+            (Path(args.out) / name).write_text(text, encoding="utf-8")
+    todo = sum(1 for s in seeds for sub in subjects if (sub.role, s) not in done)
+    bar = None
+    if not args.json and sys.stderr.isatty() and todo:
+        from tqdm import tqdm
+
+        bar = tqdm(total=todo, unit="trial", file=sys.stderr, desc="lama verify")
+
+    def on_row(row: dict) -> None:
+        if log is not None:
+            log.append(row)
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        new = run_campaign(campaign, seeds, args.workers, args.engine, args.address, done, on_row)
+    finally:
+        if bar is not None:
+            bar.close()
+        if log is not None:
+            log.close()
+    rows = log.rows if log is not None else new
+    wanted = {(sub.role, s) for s in seeds for sub in subjects}
+    summary = summarise([r for r in rows if (r["program"], r["seed"]) in wanted], campaign)
+    doc = {"ok": True, "command": "verify", "input": args.input, "cell": cell, "goals": list(goals),
+           "seeds": [seeds.start, seeds.stop - 1], "out": args.out, **summary.to_dict()}
+    if args.out:
+        (Path(args.out) / SUMMARY_FILE).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    text = summary.render()
+    prog = summary.programs[0]
+    for sub in subjects:
+        p = next(p for p in summary.programs if p.role == sub.role)
+        failed = sorted(s for k, v in p.seeds.items() for s in v)
+        if failed:
+            path = str(Path(args.out) / "program.llama") if (sub.path == args.input and keep and args.out) else sub.path
+            text += (f"\nreplay {sub.role}: lama run {path} --cell {args.cell or cell} --backend {args.backend} --seed {failed[0]}"
+                     + "".join(f" --goal '{g}'" for g in goals) + (f"  (--fault {fault}: lama verify with --seed {failed[0]} "
+                                                                    "--trials 1)" if fault else ""))
+    _emit(args, doc, text)
+    if fault:
+        caught = prog.counts[DETECTED] == prog.trials
+        return EXIT_OK if caught else EXIT_FAILED
+    return EXIT_OK if prog.counts[UNDETECTED] == 0 else EXIT_FAILED
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="lama",
@@ -738,6 +864,28 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--explain", metavar="REPORT.md", help="write the explanation: strategies, contacts, parameters")
     cp.add_argument("--json", action="store_true", help="print one JSON document")
     cp.set_defaults(func=cmd_compile)
+
+    vf = sub.add_parser("verify", help="run a plan's compiled program or a LLAMA program over many seeds: the success "
+                                       "rate and its interval, each outcome's seeds (exit 1 on an undetected failure)")
+    vf.add_argument("input", metavar="PLAN-OR-PROGRAM", help="a plan (.lama with an ASSEMBLY: compiled first) or a LLAMA program")
+    vf.add_argument("--cell", help="the .lama cell a program runs in (a plan names its own)")
+    vf.add_argument("--trials", type=int, required=True, metavar="N", help="how many trials (seeds S .. S+N-1)")
+    vf.add_argument("--backend", choices=tuple(BACKENDS), default="kinematic", help="the backend (default: kinematic)")
+    vf.add_argument("--workers", type=int, default=1, metavar="K", help="trials run at once (default 1: in this process)")
+    vf.add_argument("--engine", choices=("local", "ray"), default="local",
+                    help="local: a process pool (default); ray: Ray tasks (needs lama-assembly[cluster])")
+    vf.add_argument("--address", metavar="ADDR", help="the Ray cluster's address (--engine ray; default: start a local one)")
+    vf.add_argument("--seed", type=_seed, default=0, metavar="S", help="the first trial's seed (default 0)")
+    vf.add_argument("--fault", metavar="F", help="inject a fault: missing:PART, misplaced:PART, oversize:PART or slip")
+    vf.add_argument("--baseline", nargs="?", const="", metavar="PROGRAM",
+                    help="also run this position-only program on the same seeds and compare the rates")
+    vf.add_argument("--goal", action="append", metavar="RELATION",
+                    help="a relation the final state must satisfy (repeatable; default for a plan: its last SUCH-THAT)")
+    vf.add_argument("--out", metavar="DIR", help="write every trial as a JSON line to DIR/trials.jsonl as it ends, "
+                                                 "and the report to DIR/summary.json")
+    vf.add_argument("--resume", action="store_true", help="continue the campaign in --out DIR, skipping the seeds done")
+    vf.add_argument("--json", action="store_true", help="print one JSON document")
+    vf.set_defaults(func=cmd_verify)
     return p
 
 

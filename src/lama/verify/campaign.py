@@ -468,11 +468,6 @@ class Summary:
             a, b = self.programs[0], self.programs[1]
             lines.append(f"difference ({a.role} - {b.role}): {100 * d:+.1f} points "
                          f"(95 % Newcombe hybrid score {100 * lo:+.1f} to {100 * hi:+.1f})")
-        failed = sorted({s for p in self.programs for k, v in p.seeds.items() for s in v})
-        if failed:
-            lines.append("replay a trial: lama run PROGRAM --cell CELL --backend "
-                         f"{self.backend} --seed N" + (f" (under the fault: lama verify ... --fault {self.fault} "
-                                                       "--seed N --trials 1)" if self.fault else ""))
         return "\n".join(lines)
 
 
