@@ -697,8 +697,8 @@ def cmd_verify(args) -> int:
     often it works (docs/verify.md)."""
     from lama.errors import LamaUserError
     from lama.sim.start import Fault
-    from lama.verify.campaign import (DETECTED, SUMMARY_FILE, UNDETECTED, Campaign, TrialLog, run_campaign,
-                                      summarise)
+    from lama.verify.campaign import (ABSORBED, LIMIT, RUN_ERROR, SUMMARY_FILE, UNDETECTED, Campaign, TrialLog,
+                                      run_campaign, summarise)
 
     if args.trials < 1:
         raise LamaUserError(f"expected --trials N with N at least 1, found {args.trials}")
@@ -752,15 +752,24 @@ def cmd_verify(args) -> int:
     for sub in subjects:
         p = next(p for p in summary.programs if p.role == sub.role)
         failed = sorted(s for k, v in p.seeds.items() for s in v)
-        if failed:
-            path = str(Path(args.out) / "program.llama") if (sub.path == args.input and keep and args.out) else sub.path
-            text += (f"\nreplay {sub.role}: lama run {path} --cell {args.cell or cell} --backend {args.backend} --seed {failed[0]}"
-                     + "".join(f" --goal '{g}'" for g in goals) + (f"  (--fault {fault}: lama verify with --seed {failed[0]} "
-                                                                    "--trials 1)" if fault else ""))
+        if not failed:
+            continue
+        goal_args = "".join(f" --goal '{g}'" for g in goals)
+        if fault:
+            text += (f"\nreplay {sub.role}: lama verify {args.input}" + (f" --cell {args.cell}" if args.cell else "")
+                     + f" --backend {args.backend} --fault {fault} --seed {failed[0]} --trials 1")
+            continue
+        if sub.role == "program" and keep:  # a plan: its compiled program
+            path = str(Path(args.out) / "program.llama") if args.out else "PROGRAM.llama"
+            prefix = "" if args.out else f"lama compile {args.input} -o PROGRAM.llama && "
+        else:
+            path, prefix = sub.path, ""
+        text += (f"\nreplay {sub.role}: {prefix}lama run {path} --cell {args.cell or cell} --backend {args.backend} "
+                 f"--seed {failed[0]}{goal_args}")
     _emit(args, doc, text)
-    if fault:
-        caught = prog.counts[DETECTED] == prog.trials
-        return EXIT_OK if caught else EXIT_FAILED
+    if fault:  # every trial must end in the program's own ERROR, or assemble where the fault allows it
+        return EXIT_OK if not any(k != ABSORBED for k in prog.not_caught) and not (
+            prog.counts[LIMIT] or prog.counts[RUN_ERROR]) else EXIT_FAILED
     return EXIT_OK if prog.counts[UNDETECTED] == 0 else EXIT_FAILED
 
 

@@ -62,6 +62,18 @@ KINDS = (ASSEMBLED, DETECTED, UNDETECTED, LIMIT, RUN_ERROR)
 #: bounds it by 0.2 x clearance).
 PENETRATION_FRACTION = 0.2
 
+#: Under a fault, a trial that assembled: a false success where the fault makes
+#: the assembly impossible (the part missing, a peg too large for its hole),
+#: else the fault absorbed by the strategy (a misplaced part, a slipping grip).
+FALSE_SUCCESS, ABSORBED = "false success", "assembled despite the fault"
+
+
+def fault_forbids_success(fault: str | None) -> bool:
+    """Whether no trial can truly assemble under ``fault`` (``missing``,
+    ``oversize``): then an assembled trial is a false success."""
+    return bool(fault) and Fault.parse(fault).kind in ("missing", "oversize")
+
+
 #: The version of the rows' format (the header's ``lama_verify``).
 LOG_VERSION = 1
 
@@ -447,9 +459,9 @@ class Summary:
             for k in KINDS[1:]:
                 if p.seeds.get(k):
                     lines.append(f"  {k}: seeds {_seed_list(p.seeds[k])}")
-            if p.not_caught:
-                for k, seeds in p.not_caught.items():
-                    lines.append(f"  NOT CAUGHT under {self.fault}: {k} at seeds {_seed_list(seeds)}")
+            for k, seeds in p.not_caught.items():
+                what = "not caught" if k != ABSORBED else "absorbed"
+                lines.append(f"  {what} under {self.fault}: {k} at seeds {_seed_list(seeds)}")
             pf = p.peak_forces
             lines.append("  peak forces (N): " + " ".join(f"{a} {pf[a]:.3g}" for a in ("x", "y", "z", "g"))
                          + "; torques (N m): " + " ".join(f"{a} {pf[a]:.3g}" for a in ("rx", "ry", "rz")))
@@ -497,7 +509,8 @@ def summarise(rows: list[dict], c: Campaign) -> Summary:
             for k in (UNDETECTED, ASSEMBLED):
                 hit = [r["seed"] for r in mine if r["kind"] == k]
                 if hit:
-                    not_caught["false success" if k == ASSEMBLED else k] = hit
+                    not_caught[k if k == UNDETECTED else (FALSE_SUCCESS if fault_forbids_success(c.fault)
+                                                          else ABSORBED)] = hit
         out.append(ProgramSummary(
             s.role, s.path, n, counts, ok / n if n else 0.0, wilson(ok, n), seeds, peaks, deepest,
             at if deepest > 0 else None, bound, over,
@@ -518,7 +531,7 @@ def same_results(a: list[dict], b: list[dict]) -> bool:
 
 
 __all__ = [
-    "ASSEMBLED", "Campaign", "DETECTED", "ENGINES", "KINDS", "LIMIT", "PENETRATION_FRACTION", "ProgramSummary",
+    "ABSORBED", "ASSEMBLED", "Campaign", "FALSE_SUCCESS", "fault_forbids_success", "DETECTED", "ENGINES", "KINDS", "LIMIT", "PENETRATION_FRACTION", "ProgramSummary",
     "RUN_ERROR", "SUMMARY_FILE", "Subject", "Summary", "TRIALS_FILE", "TrialLog", "UNDETECTED", "backend_options",
     "clearance_of", "kind_of", "prepare", "run_campaign", "run_row", "same_results", "summarise", "trial_of",
 ]
