@@ -103,6 +103,16 @@ def _threshold_node(d: Decision) -> T.SetQ:
     return T.SetQ(d.name, T.Quantity("NEWTON", T.Num(round(d.value, 6) + 0.0)))
 
 
+def _unique(name: str, defined: set[str]) -> str:
+    """``name``, or ``name-2``, ``name-3`` ... when a DEFUN of it exists already."""
+    out, k = name, 1
+    while out in defined:
+        k += 1
+        out = f"{name}-{k}"
+    defined.add(out)
+    return out
+
+
 def compile_plan(path, name: str | None = None) -> Compiled:
     """Compile the plan at ``path`` (the module notes); raises a positioned
     :class:`lama.errors.LamaUserError` for a malformed or inconsistent plan
@@ -121,6 +131,7 @@ def compile_plan(path, name: str | None = None) -> Compiled:
     calls: list[Emitted] = []
     stages["choose"] = stages["instantiate"] = 0.0
     th = thresholds(world)
+    defined: set[str] = set()
     for step in plan.steps:
         where = f"({plan.name} {step.tag or step.index})"
         if not isinstance(step, Insert):
@@ -152,10 +163,14 @@ def compile_plan(path, name: str | None = None) -> Compiled:
         preamble.append(Emitted(T.SetQ("HOLE-REFF", reff), Origin(where, step.span, choice.expansion.name, (),
                                                                    choice.expansion.strategy.span, "", (why,))))
         t = time.perf_counter()
-        for fname, body in inst.functions:
-            functions.append(Function(fname, f"{fname}: the expansion of strategy {fname} (fig. 5.12)", body))
-        top = choice.expansion.name
-        body = tuple(Emitted(T.Call(n, ()), plan_origin) for n, _ in inst.functions)
+        names: dict[str, str] = {}
+        for fname, fbody in inst.functions:
+            names[fname] = _unique(fname, defined)
+            functions.append(Function(names[fname], f"{names[fname]}: the expansion of strategy "
+                                      f"{fname.rsplit('-', 1)[0] if fname not in choice.expansion.called else fname} "
+                                      "(fig. 5.12)", fbody))
+        top = _unique(choice.expansion.name, defined)
+        body = tuple(Emitted(T.Call(names[e], ()), plan_origin) if isinstance(e, str) else e for e in inst.body)
         functions.append(Function(top, f"{top} for {where} {step.operator} {step.peg} into {step.hole}", body))
         calls.append(Emitted(T.SetQ("LOCAL-REFF", T.Var("HOLE-REFF")), plan_origin))
         calls.append(Emitted(T.Call(top, ()), plan_origin))

@@ -103,6 +103,9 @@ class Instance:
     geometry: Geometry
     thresholds: Thresholds
     functions: tuple[tuple[str, tuple[Emitted, ...]], ...]
+    #: The top strategy's own body, in order: its own statements (Emitted) and,
+    #: by name, the calls of the DEFUNs of :attr:`functions` (a callee's run).
+    body: tuple["Emitted | str", ...]
     histories: tuple[tuple[str, ContactHistory], ...]
     decisions: tuple[tuple[str, Decision], ...]
 
@@ -237,7 +240,8 @@ def instantiate_insert(step: PlanStep, plan_name: str, expansion: Expansion, wor
     gen = _Generator(step, step_name, expansion, world, hand, opening, peg.part, ref, geo, thresholds, unit,
                      names, fronts, peg_ref, hole_ref)
     gen.run()
-    return Instance(ref, geo, thresholds, tuple(gen.functions), tuple(gen.histories), tuple(gen.all_decisions))
+    return Instance(ref, geo, thresholds, tuple(gen.functions), tuple(gen.body), tuple(gen.histories),
+                    tuple(gen.all_decisions))
 
 
 class _Generator:
@@ -249,11 +253,13 @@ class _Generator:
         self.names, self.fronts = names, fronts
         self.peg_ref, self.hole_ref = peg_ref, hole_ref
         self.functions: list[tuple[str, tuple[Emitted, ...]]] = []
+        self.body: list = []
         self.histories: list[tuple[str, ContactHistory]] = []
         self.all_decisions: list[tuple[str, Decision]] = []
         self.shift_sign = 0.0
         self.contact_sign = 0.0
         self.probes: list[str] = []
+        self.entered = 0.0  # how far the front is nominally inside the mouth after a straight entry
         self.res = world.manipulator.resolution
         self.acc = world.manipulator.accuracy
 
@@ -300,14 +306,28 @@ class _Generator:
 
     # --- the walk ---------------------------------------------------------------------------
     def run(self) -> None:
-        groups: dict[str, list[Emitted]] = {}
-        order: list[str] = []
+        """Each run of consecutive steps of one callee becomes a DEFUN (fig. 5.12),
+        named after the callee (``NAME-2`` for its second run); the top
+        strategy's own steps stay in its body, between the calls."""
+        top = self.x.name
+        runs: list[tuple[str, list[Emitted]]] = []
         for s in self.x.steps:
-            if s.strategy not in groups:
-                groups[s.strategy] = []
-                order.append(s.strategy)
-            groups[s.strategy].extend(self.emit(s))
-        self.functions = [(name, tuple(groups[name])) for name in order]
+            emitted = self.emit(s)
+            if runs and runs[-1][0] == s.strategy:
+                runs[-1][1].extend(emitted)
+            else:
+                runs.append((s.strategy, list(emitted)))
+        seen: dict[str, int] = {}
+        body: list = []
+        for name, emitted in runs:
+            if name == top:
+                body.extend(emitted)
+                continue
+            seen[name] = seen.get(name, 0) + 1
+            fname = name if seen[name] == 1 else f"{name}-{seen[name]}"
+            self.functions.append((fname, tuple(emitted)))
+            body.append(fname)
+        self.body = body
 
     def emit(self, s: ExpandedStep) -> list[Emitted]:
         a = s.action
@@ -330,6 +350,8 @@ class _Generator:
             return self.shift(s, a)
         if a.axis == "X" and a.mode is None and kind == "CONTACT":
             return self.landing(s, a)
+        if a.axis == "X" and a.mode is None and kind == "PARTLY" and self.walk.tilt == 0.0:
+            return self.enter(s, a)
         if a.axis == "Z" and a.mode is None and kind == "AND":
             return self.probe(s, a)
         if a.verb == "MOVE" and kind == "BETWEEN":
@@ -340,7 +362,7 @@ class _Generator:
             return self.turn_back(s, a)
         if a.axis == "X" and a.mode == "WITH" and kind == "FITS-IN":
             return self.push(s, a)
-        raise self.fail(s, f"expected a motion this slice instantiates (DROP-INTO, MATE, PUSH-INTO's), found "
+        raise self.fail(s, f"expected a motion this slice instantiates (STRAIGHT-INSERT's, DROP-INTO's, MATE's, PUSH-INTO's), found "
                            f"{a.verb} {a.axis} SUCH-THAT {rel}")
 
     # --- DROP-INTO ----------------------------------------------------------------------------
@@ -435,6 +457,37 @@ class _Generator:
         out = [Emitted(guarded("CHANGE", "X", length(distance, self.unit), "XFORCE", name), self.origin(s, d)),
                Emitted(T.Cond(tuple(branches)), self.origin(s, (window,)))]
         self.walk.translate(0.5 * (earliest + latest) * self.ref.axis("X"))
+        return out
+
+    # --- STRAIGHT-INSERT ------------------------------------------------------------------------
+    def enter(self, s, a) -> list[Emitted]:
+        """The guarded straight entry (STRAIGHT-INSERT's ENTER, SUCH-THAT (PARTLY
+        (FITS-IN PEG HOLE))): along the hole's axis to the midpoint (V.4) of the
+        legal range of PARTLY -- the front past the mouth by the lateral error
+        and short of the bottom by it; the contact history of that translation
+        decides the threshold and the branches (V.3.2: any accidental contact, at
+        the face around the mouth, is an ERROR)."""
+        g, e = self.geo, self.geo.lateral_error
+        lo, hi = g.tip_distance + e, g.tip_distance + g.depth - e
+        ev = (f"the front starts {self.L(g.tip_distance)} in front of the mouth",
+              f"it must pass the mouth by the lateral error {self.L(e)} and stop short of the bottom, "
+              f"{self.L(g.depth)} deep, by it")
+        if lo > hi:
+            raise self.fail(s, f"expected a legal entry, found the range empty: [{self.L(lo)}, {self.L(hi)}]", ev)
+        dist = 0.5 * (lo + hi)
+        rel = _bind(s.such_that, self.names, self.fronts)
+        h = contact_history(self.walk.start(), HandMotion.translation(self.ref.axis("X"), dist, such_that=rel))
+        self.histories.append((" ".join(s.path), h))
+        name, why = self.threshold_for(h)
+        d = [Decision("distance", dist, "length",
+                      f"the midpoint (V.4) of the legal entry [{self.L(lo)}, {self.L(hi)}]: " + "; ".join(ev)),
+             Decision("threshold", self.th.value(name), "force", f"{name}: {why}")]
+        out = [Emitted(guarded("CHANGE", "X", length(dist, self.unit), "XFORCE", name), self.origin(s, d))]
+        branches = self.accidental_branches("X", h, "length", 1.0, h.desired)
+        if branches:
+            out.append(Emitted(T.Cond(tuple(branches)), self.origin(s)))
+        self.entered = dist - g.tip_distance
+        self.walk.translate(dist * self.ref.axis("X"))
         return out
 
     # --- MATE ----------------------------------------------------------------------------------
@@ -554,11 +607,15 @@ class _Generator:
     def push(self, s, a) -> list[Emitted]:
         g = self.geo
         out_max = g.peg_radius * math.sin(abs(self.walk.tilt)) + g.lever * (1.0 - math.cos(self.walk.tilt))
-        dist = g.depth + out_max + g.lateral_error
-        d = [Decision("distance", dist, "length",
-                      f"past the hole's bottom: its depth {self.L(g.depth)}, the most the front can stand out of "
-                      f"the mouth after MATE ({self.L(out_max)}: the tilted rim and the turn's sweep) and the "
-                      f"lateral error {self.L(g.lateral_error)} along the axis"),
+        dist = g.depth - self.entered + out_max + g.lateral_error
+        if self.entered:
+            why = (f"past the hole's bottom: its depth {self.L(g.depth)} less the {self.L(self.entered)} the entry "
+                   f"put the front in, and the lateral error {self.L(g.lateral_error)} along the axis")
+        else:
+            why = (f"past the hole's bottom: its depth {self.L(g.depth)}, the most the front can stand out of "
+                   f"the mouth after MATE ({self.L(out_max)}: the tilted rim and the turn's sweep) and the "
+                   f"lateral error {self.L(g.lateral_error)} along the axis")
+        d = [Decision("distance", dist, "length", why),
              Decision("INSERT-FORCE", self.th.value("INSERT-FORCE"), "force",
                       "the push ends on the bottom at INSERT-FORCE; Y, Z and R comply (PHYSICS.md)")]
         motion = T.Motion("CHANGE", "X", length(dist, self.unit), "WITH", self._condition(s, a.condition))
