@@ -206,8 +206,11 @@ def _context(c: Campaign) -> _Context:
             g.judge(world)
         fault = Fault.parse(c.fault) if c.fault else None
         programs = {s.role: read_program(s.text, s.path) for s in c.subjects}
-        ctx = _Context(model.unit, world, goals, programs, clearance_of(goals, world),
-                       backend_options(c.backend, fault), fault)
+        clearance = clearance_of(goals, world)
+        if clearance is not None:  # a state the bound accepts may miss a relation by as much
+            bound = PENETRATION_FRACTION * clearance
+            goals = tuple(replace(g, length_tol=max(g.length_tol, bound)) for g in goals)
+        ctx = _Context(model.unit, world, goals, programs, clearance, backend_options(c.backend, fault), fault)
         _CONTEXTS[c] = ctx
     return ctx
 
