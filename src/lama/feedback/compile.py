@@ -24,14 +24,16 @@ from dataclasses import dataclass, field
 from lama.constraints.placement import build_world
 from lama.errors import LamaInternalError, LamaPlanningError
 from lama.feedback.codegen import Emitted, Function, Generated, Origin, program
+from lama.feedback.decisions import PlanDecisions, PredictedError
 from lama.feedback.instantiate import Instance, InstantiationError, instantiate_insert
 from lama.feedback.parameters import Decision, quantity_text, thresholds
 from lama.llama import check_program, read_program, to_text
 from lama.llama import names as N
 from lama.llama import tree as T
-from lama.read.model import load_plan
+from lama.read.model import load, load_plan
 from lama.strategy.check import check_plan
 from lama.strategy.choose import Choice, choose
+from lama.strategy.plan import Decision as PlanDecision
 from lama.strategy.plan import Insert
 from lama.units import LENGTH_UNITS
 
@@ -65,6 +67,16 @@ class Compiled:
     def program(self) -> T.Program:
         return self.generated.program
 
+    @property
+    def errors(self) -> tuple[PredictedError, ...]:
+        """Every predicted error of every step, with its decision."""
+        return tuple(e for s in self.steps for e in s.instance.errors)
+
+    @property
+    def undecided(self) -> tuple[PredictedError, ...]:
+        """The predicted errors no DECIDE named (decided by the default)."""
+        return tuple(e for e in self.errors if not e.decided)
+
     def to_dict(self) -> dict:
         u = self.unit
         return {
@@ -72,6 +84,8 @@ class Compiled:
             "steps": [_step_dict(s, u) for s in self.steps],
             "origins": [{"address": list(a), **o.to_dict(u)} for a, o in self.generated.origins],
             "force_bounds": [{"motion": m, "bound_n": b} for m, b in self.bounds],
+            "predicted_errors": [e.to_dict() for e in self.errors],
+            "undecided": [e.path for e in self.undecided],
             "stages_s": dict(self.stages),
         }
 
@@ -113,16 +127,30 @@ def _unique(name: str, defined: set[str]) -> str:
     return out
 
 
-def compile_plan(path, name: str | None = None) -> Compiled:
+def load_decisions(path) -> tuple[PlanDecision, ...]:
+    """The DECIDE forms of a decisions file (``lama compile --decisions FILE``)."""
+    return tuple(load(path).decisions)
+
+
+def compile_plan(path, name: str | None = None, decisions=()) -> Compiled:
     """Compile the plan at ``path`` (the module notes); raises a positioned
     :class:`lama.errors.LamaUserError` for a malformed or inconsistent plan
     (exit 2) and a :class:`lama.errors.LamaPlanningError` naming the step and
-    the evidence for a plan that cannot be carried out (exit 1)."""
+    the evidence for a plan that cannot be carried out (exit 1).
+
+    ``decisions``: the DECIDE forms (:class:`lama.strategy.plan.Decision`), or
+    the path of a decisions file, besides those of the plan's own files; each
+    predicted error is decided by them, or by the documented default
+    (:mod:`lama.feedback.decisions`), and :attr:`Compiled.undecided` lists the
+    ones no DECIDE named."""
     stages: dict[str, float] = {}
     t = time.perf_counter()
     plan, model = load_plan(path, name)
+    if isinstance(decisions, (str, Path)):
+        decisions = load_decisions(decisions)
     world, _ = build_world(model.cell, dict(model.parts))
     check_plan(plan, world)
+    decided = PlanDecisions(plan, tuple(model.decisions) + tuple(decisions))
     stages["read"] = time.perf_counter() - t
     unit = plan.unit
     reports: list[StepReport] = []
@@ -144,7 +172,8 @@ def compile_plan(path, name: str | None = None) -> Compiled:
             raise LamaPlanningError(f"{where}: {choice.expansion.name}'s PRE-REQS fail: "
                                     + "; ".join(choice.considered[-1][2]))
         t = time.perf_counter()
-        inst = instantiate_insert(step, plan.name, choice.expansion, world, th, unit)
+        inst = instantiate_insert(step, plan.name, choice.expansion, world, th, unit,
+                                  decided.for_step(step, where, choice.expansion, unit, th))
         stages["instantiate"] += time.perf_counter() - t
         reports.append(StepReport(where, choice, inst))
         plan_origin = Origin(where, step.span, choice.expansion.name, (), choice.expansion.strategy.span,
@@ -175,6 +204,7 @@ def compile_plan(path, name: str | None = None) -> Compiled:
         calls.append(Emitted(T.SetQ("LOCAL-REFF", T.Var("HOLE-REFF")), plan_origin))
         calls.append(Emitted(T.Call(top, ()), plan_origin))
         stages["codegen"] = stages.get("codegen", 0.0) + time.perf_counter() - t
+    decided.check_used()
     t = time.perf_counter()
     header = (f"Compiled by lama compile from {Path(path).name} ({plan.name}): every distance and threshold below is derived "
               "from the cell's geometry and declared uncertainties; each statement names its plan step, the "
@@ -248,4 +278,5 @@ def force_bounds(program_: T.Program) -> tuple[tuple[str, float], ...]:
     return tuple(out)
 
 
-__all__ = ["Compiled", "InstantiationError", "ROBOT_AXES", "StepReport", "compile_plan", "force_bounds"]
+__all__ = ["Compiled", "InstantiationError", "ROBOT_AXES", "StepReport", "compile_plan", "force_bounds",
+           "load_decisions"]

@@ -37,6 +37,7 @@ import numpy as np
 from lama.constraints.relations import Ref, Relation
 from lama.errors import LamaPlanningError, SourceSpan
 from lama.feedback import policy
+from lama.feedback.decisions import PredictedError, StepDecisions
 from lama.feedback.codegen import (
     Emitted, Origin, angle, contact_branch, default_error, force_test, guarded, length, signed_var,
 )
@@ -108,6 +109,8 @@ class Instance:
     body: tuple["Emitted | str", ...]
     histories: tuple[tuple[str, ContactHistory], ...]
     decisions: tuple[tuple[str, Decision], ...]
+    #: Every predicted error with its decision (:mod:`lama.feedback.decisions`).
+    errors: tuple[PredictedError, ...] = ()
 
 
 def _text(v: float, unit: str) -> str:
@@ -178,9 +181,13 @@ class _Walk:
 
 
 def instantiate_insert(step: PlanStep, plan_name: str, expansion: Expansion, world: World,
-                       thresholds: Thresholds, unit: str) -> Instance:
-    """The insertion ``step`` carried out by ``expansion`` in ``world`` (the module notes)."""
+                       thresholds: Thresholds, unit: str, decisions: StepDecisions | None = None) -> Instance:
+    """The insertion ``step`` carried out by ``expansion`` in ``world`` (the module notes);
+    ``decisions``: how its predicted errors are decided (default: every one by
+    :data:`lama.feedback.decisions.DEFAULTS`)."""
     step_name = f"({plan_name} {step.tag or step.index})"
+    if decisions is None:
+        decisions = StepDecisions(step_name, (), unit, thresholds)
     span = step.span
     peg_ref, hole_ref = step.operands()[0][0], step.operands()[1][0]
     peg, hole = solid(world, peg_ref), solid(world, hole_ref)
@@ -238,16 +245,17 @@ def instantiate_insert(step: PlanStep, plan_name: str, expansion: Expansion, wor
     names = {peg_name: peg_ref.path, hole_name: hole_ref.path}
     fronts = {peg_name: front_name, hole_name: mouth_name}
     gen = _Generator(step, step_name, expansion, world, hand, opening, peg.part, ref, geo, thresholds, unit,
-                     names, fronts, peg_ref, hole_ref)
+                     names, fronts, peg_ref, hole_ref, decisions)
     gen.run()
     return Instance(ref, geo, thresholds, tuple(gen.functions), tuple(gen.body), tuple(gen.histories),
-                    tuple(gen.all_decisions))
+                    tuple(gen.all_decisions), tuple(decisions.errors))
 
 
 class _Generator:
     def __init__(self, step, step_name, expansion, world, hand, opening, peg_part, ref, geo, thresholds, unit,
-                 names, fronts, peg_ref, hole_ref):
+                 names, fronts, peg_ref, hole_ref, decisions):
         self.step, self.step_name, self.x = step, step_name, expansion
+        self.decisions = decisions
         self.walk = _Walk(world, hand, opening, peg_part)
         self.ref, self.geo, self.th, self.unit = ref, geo, thresholds, unit
         self.names, self.fronts = names, fronts
@@ -285,18 +293,34 @@ class _Generator:
         self.histories.append((" ".join(s.path), h))
         return h
 
-    def accidental_branches(self, axis: str, h: ContactHistory, dimension: str, sign: float, desired=()) -> list:
-        """``((CONTACT? axis lo hi) (ERROR ...))`` for each accidental contact that
-        no desired one overlaps (an ambiguous one cannot be told by position, V.4)."""
+    def accidental_branches(self, s: ExpandedStep, axis: str, h: ContactHistory, dimension: str, sign: float,
+                            desired=(), default_follows: bool = False) -> list:
+        """A branch for each accidental contact that no desired one overlaps (an
+        ambiguous one cannot be told by position, V.4), as its predicted error is
+        decided (:mod:`lama.feedback.decisions`): FATAL ``((CONTACT? axis lo hi)
+        (ERROR ...))``, CORRECT with the user's statements, IGNORE none -- or an
+        empty branch where a default ``(T (ERROR ...))`` follows
+        (``default_follows``)."""
         out = []
         for c in h.accidental:
             if any(c.earliest <= d.latest and d.earliest <= c.latest for d in desired):
                 continue
             tol = self.res if dimension == "length" else 0.0
             lo, hi = max(0.0, c.earliest - tol), c.latest + tol
-            out.append(contact_branch(axis, sign * lo, sign * hi, dimension, self.unit,
-                                      f"{self.step_name[1:-1]}: unexpected contact of {c.moving} with {c.world} "
-                                      f"{c.world_piece}"))
+            dim_text = (lambda v: self.L(v)) if dimension == "length" else (lambda v: f"{v:.6g} rad")
+            what = (f"{c.moving} {c.moving_piece} meets {c.world} {c.world_piece} between {dim_text(c.earliest)} and "
+                    f"{dim_text(c.latest)} ({', '.join(sorted(c.classes))})")
+            applied = self.decisions.decide(s.path, "accidental contact", what)
+            branch = contact_branch(axis, sign * lo, sign * hi, dimension, self.unit,
+                                    f"{self.where(s)[1:-1]}: unexpected contact of {c.moving} with {c.world} "
+                                    f"{c.world_piece}")
+            if applied.kind == "IGNORE":
+                if default_follows:
+                    out.append(T.Clause(branch.test, ()))
+            elif applied.kind == "CORRECT":
+                out.append(T.Clause(branch.test, applied.statements or ()))
+            else:
+                out.append(branch)
         return out
 
     def threshold_for(self, h: ContactHistory) -> tuple[str, str]:
@@ -376,7 +400,7 @@ class _Generator:
              Decision("threshold", self.th.value(name), "force", f"{name}: {why}")]
         motion = guarded("CHANGE", "R", angle(th), "RFORCE", name)
         out = [Emitted(motion, self.origin(s, d))]
-        branches = self.accidental_branches("R", h, "angle", 1.0 if th > 0 else -1.0)
+        branches = self.accidental_branches(s, "R", h, "angle", 1.0 if th > 0 else -1.0)
         if branches:
             out.append(Emitted(T.Cond(tuple(branches)), self.origin(s)))
         self.walk.turn(th)
@@ -423,7 +447,7 @@ class _Generator:
                       f"the midpoint (V.4) of the legal shift [{self.L(lo)}, {self.L(hi)}]: " + "; ".join(ev)),
              Decision("threshold", self.th.value(name), "force", f"{name}: {why}")]
         out = [Emitted(guarded("CHANGE", a.axis, length(shift, self.unit), a.axis + "FORCE", name), self.origin(s, d))]
-        branches = self.accidental_branches(a.axis, h, "length", self.shift_sign)
+        branches = self.accidental_branches(s, a.axis, h, "length", self.shift_sign)
         if branches:
             out.append(Emitted(T.Cond(tuple(branches)), self.origin(s)))
         self.walk.translate(shift * self.ref.axis("Y"))
@@ -448,7 +472,7 @@ class _Generator:
                       f"{self.L(earliest)} to {self.L(latest)}) by the positioning error {self.L(self.acc)} (V.3.2)"),
              Decision("threshold", self.th.value(name), "force", "LANDING-FORCE: the desired contact is detected")]
         lo, hi = max(0.0, earliest - self.res), latest + self.res
-        branches = self.accidental_branches("X", h, "length", 1.0, desired)
+        branches = self.accidental_branches(s, "X", h, "length", 1.0, desired, default_follows=True)
         branches.append(contact_branch("X", lo, hi, "length", self.unit, None))
         branches.append(default_error(f"{self.where(s)[1:-1]}: the peg did not land on the hole's front"))
         window = Decision("contact window", hi, "length",
@@ -483,7 +507,7 @@ class _Generator:
                       f"the midpoint (V.4) of the legal entry [{self.L(lo)}, {self.L(hi)}]: " + "; ".join(ev)),
              Decision("threshold", self.th.value(name), "force", f"{name}: {why}")]
         out = [Emitted(guarded("CHANGE", "X", length(dist, self.unit), "XFORCE", name), self.origin(s, d))]
-        branches = self.accidental_branches("X", h, "length", 1.0, h.desired)
+        branches = self.accidental_branches(s, "X", h, "length", 1.0, h.desired)
         if branches:
             out.append(Emitted(T.Cond(tuple(branches)), self.origin(s)))
         self.entered = dist - g.tip_distance
@@ -529,13 +553,28 @@ class _Generator:
                  guarded("CHANGE", "Z", length(-2.0 * span, self.unit), "ZFORCE", "PROBE-FORCE"),
                  T.SetQ(z2, T.GetHF("ZPOS")))
         test = T.Call("<", (T.Call("-", (T.Var(z1), T.Var(z2))), length(room, self.unit)))
+        probe = self.last_probe[0] if self.last_probe else s
+        applied = self.decisions.decide(
+            probe.path, "hooked", f"both probes stopping together, less than {self.L(room)} apart: the peg's rim "
+                                  "hooked on the mouth's edge (PHYSICS.md)")
         d = [Decision("hooked room", room, "length",
                       f"{policy.HOOK_ROOM_CLEARANCES:g} radial clearance ({self.L(g.clearance)}): a front inside the "
-                      "mouth has at least two of room across it, a hooked one none (PHYSICS.md)"),
-             Decision("back-off", back, "length",
-                      f"{policy.HOOK_BACKOFF_CLEARANCES:g} radial clearances (PHYSICS.md: ~40 um freed every hook)")]
-        return [Emitted(T.Cond((T.Clause(test, again),)), replace(self.origin(s, d),
-                        constraint="the peg free of the mouth's edge (predicted error: hooked; decided CORRECT)"))]
+                      "mouth has at least two of room across it, a hooked one none (PHYSICS.md)")]
+        if applied.kind == "IGNORE":
+            return []
+        if applied.kind == "FATAL":
+            body: tuple = (T.Error(T.Str(f"{self.where(probe)[1:-1]}: the peg hooked on the mouth's edge")),)
+        elif applied.statements is not None:
+            body = applied.statements
+        else:
+            body = again
+            d.append(Decision("back-off", back, "length",
+                              f"{policy.HOOK_BACKOFF_CLEARANCES:g} radial clearances (PHYSICS.md: ~40 um freed every "
+                              "hook)"))
+        how = "decided CORRECT" if applied.kind == "CORRECT" and applied.statements is None else \
+            f"decided {applied.kind} by the user"
+        return [Emitted(T.Cond((T.Clause(test, body),)), replace(self.origin(s, d),
+                        constraint=f"the peg free of the mouth's edge (predicted error: hooked; {how})"))]
 
     def centre(self, s, a) -> list[Emitted]:
         expr = self._expr(s, a.amount)
@@ -600,9 +639,14 @@ class _Generator:
                       f"behind the front, moves the front along the axis by up to {self.L(sweep)}, more than the "
                       f"clearance {self.L(g.clearance)}")]
         motion = T.Motion("CHANGE", "R", angle(back), "WITH", self._condition(s, a.condition, extra))
-        test = T.Cond((contact_branch("R", 0.0, back, "angle", self.unit,
-                                      f"{self.where(s)[1:-1]}: the peg jammed turning into line"),))
-        return [Emitted(motion, self.origin(s, d)), Emitted(test, self.origin(s))]
+        jam = contact_branch("R", 0.0, back, "angle", self.unit, f"{self.where(s)[1:-1]}: the peg jammed turning into line")
+        applied = self.decisions.decide(s.path, "jam", "the turn into line stopping on a contact before it is done")
+        out = [Emitted(motion, self.origin(s, d))]
+        if applied.kind == "CORRECT":
+            out.append(Emitted(T.Cond((T.Clause(jam.test, applied.statements or ()),)), self.origin(s)))
+        elif applied.kind == "FATAL":
+            out.append(Emitted(T.Cond((jam,)), self.origin(s)))
+        return out
 
     def push(self, s, a) -> list[Emitted]:
         g = self.geo

@@ -4,7 +4,8 @@ For each step: the strategies considered and the one chosen (with the reason
 of every PRE-REQ), the reference frame and the measures of the insertion, the
 predicted contacts of each simulated motion with their ranges and classes,
 every parameter with the reason for its value, and the predicted errors with
-their decisions.  Markdown, in the cell's unit.
+their decisions (:mod:`lama.feedback.decisions`), those left undecided
+written as DECIDE forms to copy.  Markdown, in the cell's unit.
 """
 
 from __future__ import annotations
@@ -49,13 +50,19 @@ def explain(result) -> str:
         for at, d in inst.decisions:
             out.append(f"- {at}, {d.name} = {d.value_text(u)}: {d.reason}")
         out += ["", "### Predicted errors and their decisions", ""]
-        hooked = [d for at, d in inst.decisions if d.name == "hooked room"]
-        out.append("- every accidental contact a motion can meet: FATAL (an ERROR branch), the documented default "
-                   "(V.3.2); none was left undecided")
-        out.append("- a desired contact not felt: FATAL (`(T (ERROR ...))`)")
-        if hooked:
-            out.append("- MATE: the peg hooked on the mouth's edge (both probes stopping together, PHYSICS.md): "
-                       "CORRECT by default: back off along the axis and probe again")
+        for e in inst.errors:
+            how = f"by the DECIDE at {e.decided_at}" if e.decided else f"undecided: the default ({e.default})"
+            out.append(f"- `{e.path}` {e.kind}: {e.what}: **{e.decision}**, {how}")
+        if not inst.errors:
+            out.append("- none: no motion can meet a contact it does not want")
+        out.append("- a desired contact not felt: FATAL (`(T (ERROR ...))`), not a predicted error")
+        undecided = [e for e in inst.errors if not e.decided]
+        if undecided:
+            out += ["", "Left undecided, decided by the defaults (an accidental contact and a jam FATAL, the hook "
+                    "CORRECT by backing off and probing again); copy a path into a decisions file as "
+                    "`(DECIDE path IGNORE)`, `(DECIDE path FATAL)` or `(DECIDE path (CORRECT statement ...))`:", ""]
+            out += [f"- `{p}` ({', '.join(dict.fromkeys(e.kind for e in undecided if e.path == p))})"
+                    for p in dict.fromkeys(e.path for e in undecided)]
         out.append("")
     out += ["## Force bounds (static check)", ""]
     for m, b in result.bounds:
