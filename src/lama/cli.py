@@ -620,11 +620,15 @@ def cmd_compile(args) -> int:
     from lama.feedback.report import explain
 
     _readable(args.plan)
+    if args.decisions:
+        _readable(args.decisions)
     for out in (args.output, args.explain):
         if out:
             _writable(out)
             _not_an_input(out, "-o" if out == args.output else "--explain", args.plan, args.plan)
-    result = compile_plan(args.plan)
+            if args.decisions:
+                _not_an_input(out, "-o" if out == args.output else "--explain", args.decisions, args.decisions)
+    result = compile_plan(args.plan, decisions=args.decisions or ())
     if args.output:
         Path(args.output).write_text(result.text)
     if args.explain:
@@ -632,6 +636,9 @@ def cmd_compile(args) -> int:
     doc = {"ok": True, "command": "compile", "output": args.output, "explain": args.explain, **result.to_dict()}
     if args.output:
         text = f"wrote {args.output}: {len(result.bounds)} motions, every one force-bounded"
+        if result.undecided:
+            text += (f"; {len(result.undecided)} predicted error(s) left undecided, decided by the defaults: "
+                     + ", ".join(f"{e.path} {e.kind} {e.decision}" for e in result.undecided))
     else:
         text = result.text.rstrip("\n")
     _emit(args, doc, text)
@@ -746,8 +753,12 @@ def cmd_verify(args) -> int:
     doc = {"ok": True, "command": "verify", "input": args.input, "cell": cell, "goals": list(goals),
            "seeds": [seeds.start, seeds.stop - 1], "out": args.out, **summary.to_dict()}
     if args.out:
+        doc["plots"] = _verify_plots(args.out, rows, summary)
         (Path(args.out) / SUMMARY_FILE).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     text = summary.render()
+    if args.out:
+        text += (f"\nplots: {', '.join(doc['plots'])}" if doc["plots"]
+                 else "\nplots: none (pip install 'lama-assembly[plots]' for outcomes.svg)")
     prog = summary.programs[0]
     for sub in subjects:
         p = next(p for p in summary.programs if p.role == sub.role)
@@ -771,6 +782,22 @@ def cmd_verify(args) -> int:
         return EXIT_OK if not any(k != ABSORBED for k in prog.not_caught) and not (
             prog.counts[LIMIT] or prog.counts[RUN_ERROR]) else EXIT_FAILED
     return EXIT_OK if prog.counts[UNDETECTED] == 0 else EXIT_FAILED
+
+
+def _verify_plots(out: str, rows: list[dict], summary) -> list[str]:
+    """``out/outcomes.svg`` (lama.view.verify_plot) where matplotlib is installed."""
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:
+        return []
+    from lama.units import LENGTH_UNITS
+    from lama.verify.campaign import KINDS
+    from lama.view.verify_plot import write_verify_plot
+
+    bound = summary.programs[0].penetration_bound
+    path = str(Path(out) / "outcomes.svg")
+    write_verify_plot(rows, KINDS, None if bound is None else bound * LENGTH_UNITS[summary.unit], path)
+    return [path]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -870,6 +897,8 @@ def build_parser() -> argparse.ArgumentParser:
     cp = sub.add_parser("compile", help="compile an assembly plan into a LLAMA program (exit 1 if it cannot be done)")
     cp.add_argument("plan", metavar="PLAN")
     cp.add_argument("-o", "--output", metavar="PROGRAM.llama", help="write the program here (else print it)")
+    cp.add_argument("--decisions", metavar="FILE",
+                    help="(DECIDE step-path IGNORE|FATAL|(CORRECT statement ...)) forms deciding the predicted errors")
     cp.add_argument("--explain", metavar="REPORT.md", help="write the explanation: strategies, contacts, parameters")
     cp.add_argument("--json", action="store_true", help="print one JSON document")
     cp.set_defaults(func=cmd_compile)
