@@ -628,7 +628,12 @@ def cmd_compile(args) -> int:
             _not_an_input(out, "-o" if out == args.output else "--explain", args.plan, args.plan)
             if args.decisions:
                 _not_an_input(out, "-o" if out == args.output else "--explain", args.decisions, args.decisions)
-    result = compile_plan(args.plan, decisions=args.decisions or ())
+    if not args.feedback and (args.decisions or args.explain):
+        from lama.errors import LamaUserError
+
+        raise LamaUserError(f"expected no {'--decisions' if args.decisions else '--explain'} with --no-feedback "
+                            "(the position-only program senses nothing: no strategy, no predicted error)")
+    result = compile_plan(args.plan, decisions=args.decisions or (), feedback=args.feedback)
     if args.output:
         Path(args.output).write_text(result.text)
     if args.explain:
@@ -900,6 +905,9 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--decisions", metavar="FILE",
                     help="(DECIDE step-path IGNORE|FATAL|(CORRECT statement ...)) forms deciding the predicted errors")
     cp.add_argument("--explain", metavar="REPORT.md", help="write the explanation: strategies, contacts, parameters")
+    cp.add_argument("--no-feedback", dest="feedback", action="store_false",
+                    help="compile by position alone: the baseline the thesis argues against (no force strategy, "
+                         "no check; every motion bounded by EMERGENCY-STOP)")
     cp.add_argument("--json", action="store_true", help="print one JSON document")
     cp.set_defaults(func=cmd_compile)
 
