@@ -692,10 +692,16 @@ def _verify_subjects(args):
         read_file(path)  # a malformed program is refused before anything runs
         subjects = [Subject("program", Path(path).read_text(encoding="utf-8"), path)]
         cell = _readable(args.cell)
-    if args.baseline is not None:
+    if args.baseline == "" and plan is not None:  # the plan by position alone (lama compile --no-feedback)
+        from lama.feedback.compile import compile_plan
+
+        base = compile_plan(path, feedback=False)
+        subjects.append(Subject("baseline", base.text, path))
+        keep["baseline.llama"] = base.text
+    elif args.baseline is not None:
         if args.baseline == "":
-            raise LamaUserError("expected --baseline PROGRAM: lama compile --no-feedback, which would write the "
-                                "position-only program from the plan, is not there yet (docs/verify.md)")
+            raise LamaUserError(f"expected --baseline PROGRAM with a program ({path}); a plan's baseline is "
+                                "compiled by position alone (lama compile --no-feedback)")
         from lama.llama import read_file
 
         base = _readable(args.baseline)
@@ -775,9 +781,12 @@ def cmd_verify(args) -> int:
             text += (f"\nreplay {sub.role}: lama verify {args.input}" + (f" --cell {args.cell}" if args.cell else "")
                      + f" --backend {args.backend} --fault {fault} --seed {failed[0]} --trials 1")
             continue
-        if sub.role == "program" and keep:  # a plan: its compiled program
-            path = str(Path(args.out) / "program.llama") if args.out else "PROGRAM.llama"
-            prefix = "" if args.out else f"lama compile {args.input} -o PROGRAM.llama && "
+        kept = f"{sub.role}.llama"
+        if kept in keep:  # a plan: its compiled program, or its position-only baseline
+            flag = " --no-feedback" if sub.role == "baseline" else ""
+            name_ = f"{sub.role.upper()}.llama"
+            path = str(Path(args.out) / kept) if args.out else name_
+            prefix = "" if args.out else f"lama compile {args.input}{flag} -o {name_} && "
         else:
             path, prefix = sub.path, ""
         text += (f"\nreplay {sub.role}: {prefix}lama run {path} --cell {args.cell or cell} --backend {args.backend} "
@@ -924,7 +933,8 @@ def build_parser() -> argparse.ArgumentParser:
     vf.add_argument("--seed", type=_seed, default=0, metavar="S", help="the first trial's seed (default 0)")
     vf.add_argument("--fault", metavar="F", help="inject a fault: missing:PART, misplaced:PART, oversize:PART or slip")
     vf.add_argument("--baseline", nargs="?", const="", metavar="PROGRAM",
-                    help="also run this position-only program on the same seeds and compare the rates")
+                    help="also run a position-only program on the same seeds and compare the rates (with a plan "
+                         "and no PROGRAM: the plan compiled by position alone, lama compile --no-feedback)")
     vf.add_argument("--goal", action="append", metavar="RELATION",
                     help="a relation the final state must satisfy (repeatable; default for a plan: its last SUCH-THAT)")
     vf.add_argument("--out", metavar="DIR", help="write every trial as a JSON line to DIR/trials.jsonl as it ends, "

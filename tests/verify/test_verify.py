@@ -223,7 +223,7 @@ def test_lama_verify_refuses_what_it_cannot_run(capsys, tmp_path):
     assert "--cell" in capsys.readouterr().err
     assert main(["verify", PLAN, "--cell", CELL, "--trials", "1"]) == 2
     assert "names its own cell" in capsys.readouterr().err
-    assert main(["verify", PLAN, "--trials", "1", "--baseline"]) == 2
+    assert main(["verify", PEG, "--cell", CELL, "--trials", "1", "--baseline"]) == 2  # a program: name its baseline
     assert "--no-feedback" in capsys.readouterr().err
     assert main(["verify", PEG, "--cell", CELL, "--trials", "0"]) == 2
     assert main(["verify", PEG, "--cell", CELL, "--trials", "1", "--goal", "(FITS-IN [PIN] [NOPE HOLE])"]) == 2
@@ -253,3 +253,28 @@ def test_a_tiny_physical_campaign_assembles_with_its_penetration_bounded():
     row = run_row(c, "program", 3)
     assert row["kind"] == ASSEMBLED and row["backend"] == "physics"
     assert 0 < row["penetration"]["between_parts"] < 0.2 * row["clearance"]
+
+
+# --- the baseline compiled from the plan (lama compile --no-feedback) ---------------------------
+
+
+def test_lama_verify_plan_baseline_compiles_the_position_only_program_and_reports_both_rates(capsys, tmp_path):
+    out = tmp_path / "run"
+    assert main(["verify", PLAN, "--trials", "3", "--backend", "kinematic", "--baseline", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert f"program {PLAN} on kinematic: 3/3 assembled" in text
+    # by position alone the pin stops on the rim at EMERGENCY-STOP, and nothing checks it
+    assert f"baseline {PLAN} on kinematic: 0/3 assembled" in text and "undetected failure: seeds 0 1 2" in text
+    assert "difference (program - baseline): +100.0 points" in text
+    base = (out / "baseline.llama").read_text()
+    assert "COND" not in base and "EMERGENCY-STOP" in base
+    assert f"lama run {out / 'baseline.llama'} --cell {PLAN}" in text
+    header, *rows = [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines()]
+    assert set(header["programs"]) == {"program", "baseline"}
+    assert sorted((r["program"], r["seed"]) for r in rows) == sorted((p, s) for s in range(3)
+                                                                     for p in ("program", "baseline"))
+
+
+def test_lama_verify_keeps_an_explicit_baseline_program_with_a_plan(capsys):
+    assert main(["verify", PLAN, "--trials", "1", "--backend", "kinematic", "--baseline", POSITION]) == 0
+    assert f"baseline {POSITION} on kinematic" in capsys.readouterr().out
