@@ -179,7 +179,9 @@ def test_slip_halves_the_grips_hold():
     from lama.sim.start import Fault
     from lama.verify.campaign import backend_options
 
-    assert backend_options("physics", Fault("slip")).grip_force == PhysicsOptions().grip_force / 2
+    # physics: the pads' friction halved, the squeeze kept; kinematic (no friction): the squeeze halved
+    slipping = backend_options("physics", Fault("slip"))
+    assert slipping.grip_friction == 0.5 and slipping.grip_force == PhysicsOptions().grip_force
     assert backend_options("kinematic", Fault("slip")).grip_force == KinematicOptions().grip_force / 2
     assert backend_options("physics", None) is None
 
@@ -278,3 +280,48 @@ def test_lama_verify_plan_baseline_compiles_the_position_only_program_and_report
 def test_lama_verify_keeps_an_explicit_baseline_program_with_a_plan(capsys):
     assert main(["verify", PLAN, "--trials", "1", "--backend", "kinematic", "--baseline", POSITION]) == 0
     assert f"baseline {POSITION} on kinematic" in capsys.readouterr().out
+
+
+# --- slip on the physical backend: the pads' friction ------------------------------------------
+
+
+def test_grip_friction_scales_the_fingers_pads_and_not_the_jaws():
+    import mujoco
+    import numpy as np
+
+    from lama.sim import mjcf
+
+    world = _world()
+
+    def frictions(factor):
+        md = mujoco.MjModel.from_xml_string(mjcf.model_xml(world, grip_friction=factor))
+        return {n: md.geom_friction[mujoco.mj_name2id(md, mujoco.mjtObj.mjOBJ_GEOM, n)].copy()
+                for n in mjcf.FINGERS + mjcf.JAWS}
+
+    full, half = frictions(1.0), frictions(0.5)
+    for n in mjcf.FINGERS:
+        assert np.allclose(full[n], mjcf.GRIP_FRICTION) and np.allclose(half[n], np.array(mjcf.GRIP_FRICTION) / 2)
+    for n in mjcf.JAWS:
+        assert np.allclose(half[n], full[n])
+    with pytest.raises(Exception, match="above 0"):
+        mjcf.model_xml(world, grip_friction=0.0)
+
+
+def test_the_physical_backend_builds_its_pads_with_the_options_grip_friction():
+    import mujoco
+    import numpy as np
+
+    from lama.sim import mjcf
+    from lama.sim.physics import PhysicsOptions
+    from lama.sim.registry import backend_at
+    from lama.sim.start import Fault, fault_options
+
+    options = fault_options(PhysicsOptions(), Fault("slip"))
+    b = backend_at("physics", _world(), 0, options=options)
+    md = b._model
+    for n in mjcf.FINGERS:
+        k = mujoco.mj_name2id(md, mujoco.mjtObj.mjOBJ_GEOM, n)
+        assert np.allclose(md.geom_friction[k], np.array(mjcf.GRIP_FRICTION) * 0.5)
+    assert fault_options(options, None) is options and fault_options(options, Fault("missing", "PIN")) is options
+    with pytest.raises(ValueError, match="grip_friction"):
+        PhysicsOptions(grip_friction=-1.0)

@@ -282,10 +282,12 @@ def _pose_attrs(el: ET.Element, frame: Frame) -> None:
     el.set("quat", _v(_quat(frame.rotation)))
 
 
-def _grip_geom(el: ET.Element) -> None:
+def _grip_geom(el: ET.Element, friction: float = 1.0) -> None:
+    """A pad: priority over what it touches (its own friction and solimp rule
+    the contact), :data:`GRIP_FRICTION` scaled by ``friction``."""
     el.set("priority", "1")
     el.set("solimp", _v(GRIP_SOLIMP))
-    el.set("friction", _v(GRIP_FRICTION))
+    el.set("friction", _v(np.asarray(GRIP_FRICTION) * friction))
     el.set("condim", str(GRIP_CONDIM))
 
 
@@ -319,11 +321,15 @@ def start_axes(world: World) -> dict[str, float]:
     return q
 
 
-def model_xml(world: World, start: Mapping[str, float] | None = None) -> str:
+def model_xml(world: World, start: Mapping[str, float] | None = None, grip_friction: float = 1.0) -> str:
     """The MJCF of ``world`` with the axes at ``start``: :func:`default_start`
     overridden by the axes ``start`` names; None: the cell's own start
     (:func:`start_axes`).  The keyframe :data:`KEY_START` holds the start
-    (module docstring)."""
+    (module docstring).  ``grip_friction`` scales the fingers' pads'
+    :data:`GRIP_FRICTION` (sliding, torsional and rolling alike; the vise's
+    jaws keep theirs): ``lama verify --fault slip`` halves it."""
+    if not grip_friction > 0.0:
+        raise LamaModelError(f"expected a grip friction factor above 0, found {grip_friction:g}")
     q = default_start(world)
     if start is None:
         start = start_axes(world)
@@ -389,7 +395,7 @@ def model_xml(world: World, start: Mapping[str, float] | None = None) -> str:
         for mesh in meshes(name, placed.part):
             ET.SubElement(body, "geom", name=mesh, type="mesh", mesh=mesh, density=_f(placed.part.density))
 
-    _hand(world, q, limits, worldbody, actuator, equality, contact, sensor)
+    _hand(world, q, limits, worldbody, actuator, equality, contact, sensor, grip_friction)
 
     for name in world.parts:
         ET.SubElement(equality, "weld", name=grasp_weld(name), body1=name, body2=BODY_HAND, active="false",
@@ -465,7 +471,7 @@ def _vise(world: World, q, worldbody, actuator, equality, contact) -> None:
     ET.SubElement(contact, "exclude", body1=JAWS[0], body2=JAWS[1])
 
 
-def _hand(world: World, q, limits, worldbody, actuator, equality, contact, sensor) -> None:
+def _hand(world: World, q, limits, worldbody, actuator, equality, contact, sensor, grip_friction: float = 1.0) -> None:
     m = world.manipulator
     fx, fy, fz = m.finger
     wx, wy, wz = m.wrist
@@ -492,7 +498,7 @@ def _hand(world: World, q, limits, worldbody, actuator, equality, contact, senso
         ET.SubElement(fb, "joint", name=f"G{k + 1}", type="slide", axis=_v((sign, 0.0, 0.0)), ref=_f(half0),
                       range=_v((0.0, m.max_opening / 2.0)))
         g = ET.SubElement(fb, "geom", name=name, type="box", size=_v((fx / 2, fy / 2, fz / 2)), density=_f(HAND_DENSITY))
-        _grip_geom(g)
+        _grip_geom(g, grip_friction)
         if _slide_mass(m.finger, HAND_DENSITY) > float(np.prod(m.finger)) * HAND_DENSITY:
             ET.SubElement(fb, "inertial", pos="0 0 0", mass=_f(MIN_SLIDE_MASS), diaginertia=_v((SLIDE_INERTIA,) * 3))
     ET.SubElement(equality, "joint", name="G-COUPLING", joint1="G2", joint2="G1", polycoef="0 1 0 0 0",

@@ -16,7 +16,8 @@ there), ``misplaced:PART`` (off by :data:`MISPLACED_FACTOR` times its declared
 UNCERTAINTY, each bound's sign drawn), ``oversize:PART`` (every length of the
 part :data:`OVERSIZE_FACTOR` times as long), ``slip`` (the grip's friction
 halved: not a pose, so :attr:`StartState.fault` carries it to whoever builds
-the backend's options).  A fault's signs come from a generator of their own
+the backend's options, :func:`fault_options`: the physical backend's pads'
+friction, the kinematic backend's squeeze).  A fault's signs come from a generator of their own
 (seeded by ``(seed, 1)``), so a start with a fault draws every declared error
 exactly as the same seed does without it.
 
@@ -116,6 +117,26 @@ class Fault:
 
     def __str__(self) -> str:
         return self.kind + (f":{self.part}" if self.part else "")
+
+
+def fault_options(options, fault: "Fault | None"):
+    """A backend's ``options`` under ``fault`` (the others are the start's, not
+    the options'): ``slip`` multiplies the options' ``grip_friction`` by
+    :data:`SLIP_FRICTION_FACTOR` where the backend models friction (the
+    physical one: its pads' friction and its slip check's mu), and otherwise
+    its ``grip_force`` (the kinematic backend has no friction: halving the
+    squeeze halves what the grip holds, ``2 mu squeeze``, as halving mu does,
+    but the squeeze is also what the grip reads on G).  ``options`` unchanged
+    for no fault or another; a :class:`LamaUserError` for options with
+    neither knob (a backend with no grip to slip)."""
+    if fault is None or fault.kind != "slip":
+        return options
+    if hasattr(options, "grip_friction"):
+        return replace(options, grip_friction=options.grip_friction * SLIP_FRICTION_FACTOR)
+    if hasattr(options, "grip_force"):
+        return replace(options, grip_force=options.grip_force * SLIP_FRICTION_FACTOR)
+    raise LamaUserError(f"expected a backend with a grip to slip, found options {type(options).__name__} with "
+                        "neither grip_friction nor grip_force")
 
 
 @dataclass(frozen=True)
@@ -422,6 +443,7 @@ __all__ = [
     "MISPLACED_FACTOR",
     "OVERSIZE_FACTOR",
     "SLIP_FRICTION_FACTOR",
+    "fault_options",
     "SENSOR_BIAS_FORCE",
     "SENSOR_BIAS_TORQUE",
     "Sampling",

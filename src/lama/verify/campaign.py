@@ -46,7 +46,7 @@ from typing import Callable, Iterable, Iterator
 
 from lama.errors import LamaUserError
 from lama.sim.protocol import Forces
-from lama.sim.start import SLIP_FRICTION_FACTOR, Fault
+from lama.sim.start import Fault, fault_options
 from lama.units import UNIT_ABBREVIATION, length_from_si
 from lama.verify.stats import newcombe, wilson
 from lama.verify.trial import Goal, Outcome, Trial, TrialResult, run_trial
@@ -171,19 +171,16 @@ def clearance_of(goals: Iterable[Goal], world) -> float | None:
 
 
 def backend_options(backend: str, fault: Fault | None):
-    """The backend's options under ``fault``: ``slip`` scales the grip's squeeze
-    by :data:`lama.sim.start.SLIP_FRICTION_FACTOR`, which scales what friction
-    at the fingers can hold (``2 mu squeeze``) as halving ``mu`` does; None
-    otherwise (the backend's defaults)."""
+    """The backend's options under ``fault``: ``slip`` halves the grip's
+    friction (:func:`lama.sim.start.fault_options`: the physical backend's
+    ``grip_friction``, the kinematic backend's squeeze, by
+    :data:`lama.sim.start.SLIP_FRICTION_FACTOR`); None otherwise (the
+    backend's defaults)."""
     if fault is None or fault.kind != "slip":
         return None
     from lama.sim.registry import BACKENDS
 
-    cls = BACKENDS[backend].load("options")
-    default = cls()
-    if not hasattr(default, "grip_force"):
-        raise LamaUserError(f"expected a backend with a grip to slip, found {backend}, whose options have no grip_force")
-    return replace(default, grip_force=default.grip_force * SLIP_FRICTION_FACTOR)
+    return fault_options(BACKENDS[backend].load("options")(), fault)
 
 
 def _context(c: Campaign) -> _Context:

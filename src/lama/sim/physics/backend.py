@@ -88,7 +88,11 @@ class PhysicsOptions:
     :class:`lama.sim.start.Sampling`).  ``penetration_every``: control ticks between
     penetration measurements (1: every tick; 0: never).  ``record``: keep a
     :class:`TickSample` per control tick of the last motion
-    (:attr:`PhysicsBackend.trace`).
+    (:attr:`PhysicsBackend.trace`).  ``grip_friction``: a factor on the
+    fingers' pads' friction (:data:`lama.sim.mjcf.GRIP_FRICTION`) and on the mu
+    of the weld grasp's slip check (:mod:`lama.sim.physics.holds`); 1: as
+    modelled; ``lama verify --fault slip`` halves it
+    (:func:`lama.sim.start.fault_options`).
     """
 
     grasp: str = "friction"
@@ -101,6 +105,7 @@ class PhysicsOptions:
     speed_free: float = SPEED_FREE
     speed_guarded: float = SPEED_GUARDED
     record: bool = False
+    grip_friction: float = 1.0
 
     def __post_init__(self):
         if self.grasp not in ("friction", "weld", "rigid"):
@@ -109,6 +114,8 @@ class PhysicsOptions:
             raise ValueError(f"expected a clamp model of friction or weld, found {self.clamp}")
         if self.penetration_every < 0:
             raise ValueError("expected penetration_every >= 0")
+        if not self.grip_friction > 0.0:
+            raise ValueError(f"expected grip_friction above 0, found {self.grip_friction}")
 
 
 class PhysicsBackend(Controller, Holds, ManipulatorViews):
@@ -139,7 +146,7 @@ class PhysicsBackend(Controller, Holds, ManipulatorViews):
         width = held_width(true_world, true_start, m)
         if width is not None:
             true_start["G"] = width
-        xml = mjcf.model_xml(true_world, true_start)
+        xml = mjcf.model_xml(true_world, true_start, grip_friction=options.grip_friction)
         self._xml = xml
         self._model = mujoco.MjModel.from_xml_string(xml)
         self._data = mujoco.MjData(self._model)

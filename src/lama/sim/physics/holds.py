@@ -342,7 +342,7 @@ class Holds:
         """The weld grasp model: let go while the load exceeds the grip's friction."""
         d = self._data
         squeeze = max(self._squeeze("G"), 0.0)
-        mu = mjcf.GRIP_FRICTION[0]
+        mu = mjcf.GRIP_FRICTION[0] * self._options.grip_friction
         limit_f = 2.0 * mu * squeeze
         limit_t = limit_f * GRIP_TORSION_RADIUS
         hand_x = d.site_xmat[self._site].reshape(3, 3)[:, 0]
