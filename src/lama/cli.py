@@ -633,7 +633,12 @@ def cmd_compile(args) -> int:
 
         raise LamaUserError(f"expected no {'--decisions' if args.decisions else '--explain'} with --no-feedback "
                             "(the position-only program senses nothing: no strategy, no predicted error)")
-    result = compile_plan(args.plan, decisions=args.decisions or (), feedback=args.feedback)
+    if args.feedback:
+        result = compile_plan(args.plan, decisions=args.decisions or ())
+    else:
+        from lama.feedback.baseline import compile_baseline
+
+        result = compile_baseline(args.plan)
     if args.output:
         Path(args.output).write_text(result.text)
     if args.explain:
@@ -693,9 +698,9 @@ def _verify_subjects(args):
         subjects = [Subject("program", Path(path).read_text(encoding="utf-8"), path)]
         cell = _readable(args.cell)
     if args.baseline == "" and plan is not None:  # the plan by position alone (lama compile --no-feedback)
-        from lama.feedback.compile import compile_plan
+        from lama.feedback.baseline import compile_baseline
 
-        base = compile_plan(path, feedback=False)
+        base = compile_baseline(path)
         subjects.append(Subject("baseline", base.text, path))
         keep["baseline.llama"] = base.text
     elif args.baseline is not None:

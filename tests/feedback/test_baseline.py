@@ -18,7 +18,7 @@ import pytest
 from lama.cli import main
 from lama.constraints.placement import build_world
 from lama.constraints.relations import Ref, Relation
-from lama.errors import LamaPlanningError, LamaUserError
+from lama.errors import LamaPlanningError
 from lama.feedback.baseline import compile_baseline
 from lama.feedback.compile import compile_plan
 from lama.llama import read_file, read_program
@@ -38,7 +38,7 @@ GOAL = Goal(Relation("FITS-IN", (Ref(("PIN",)), Ref(("BLOCK", "HOLE")))), "(FITS
 
 @pytest.fixture(scope="module")
 def baseline():
-    return compile_plan(PLAN, feedback=False)
+    return compile_baseline(PLAN)
 
 
 @pytest.fixture(scope="module")
@@ -112,9 +112,7 @@ def test_the_hand_written_position_only_program_fails_at_the_same_seeds_but_dete
 
 def test_steps_the_feedback_compile_does_not_do_are_refused_naming_the_step():
     with pytest.raises(LamaPlanningError, match=r"\(PISTON-SUBASSEMBLY 1\).*INSERT.*found GRASP"):
-        compile_plan(PISTON, feedback=False)
-    with pytest.raises(LamaUserError, match="no decisions"):
-        compile_plan(PLAN, feedback=False, decisions=str(PLAN))
+        compile_baseline(PISTON)
 
 
 def test_cli_compile_no_feedback_writes_the_program(tmp_path, capsys):

@@ -39,6 +39,7 @@ import numpy as np
 
 from lama.constraints.placement import build_world
 from lama.errors import LamaInternalError, LamaPlanningError
+from lama.feedback.compile import ROBOT_AXES, force_bounds
 from lama.feedback.codegen import Emitted, Generated, Origin, guarded, length, program
 from lama.feedback.instantiate import InstantiationError, reference_frame
 from lama.feedback.parameters import Decision, quantity_text, thresholds
@@ -191,8 +192,6 @@ def compile_baseline(path, name: str | None = None) -> Baseline:
     text = to_text(gen.program)
     if read_program(text, str(path)) != gen.program:
         raise LamaInternalError("the printed baseline does not read back to the same tree")
-    from lama.feedback.compile import ROBOT_AXES, force_bounds
-
     check_program(gen.program, axes=ROBOT_AXES, manipulator=world.manipulator.name or "the manipulator")
     bounds = force_bounds(gen.program)
     stages["codegen"] = time.perf_counter() - t

@@ -132,7 +132,7 @@ def load_decisions(path) -> tuple[PlanDecision, ...]:
     return tuple(load(path).decisions)
 
 
-def compile_plan(path, name: str | None = None, decisions=(), feedback: bool = True):
+def compile_plan(path, name: str | None = None, decisions=()) -> Compiled:
     """Compile the plan at ``path`` (the module notes); raises a positioned
     :class:`lama.errors.LamaUserError` for a malformed or inconsistent plan
     (exit 2) and a :class:`lama.errors.LamaPlanningError` naming the step and
@@ -142,22 +142,8 @@ def compile_plan(path, name: str | None = None, decisions=(), feedback: bool = T
     the path of a decisions file, besides those of the plan's own files; each
     predicted error is decided by them, or by the documented default
     (:mod:`lama.feedback.decisions`), and :attr:`Compiled.undecided` lists the
-    ones no DECIDE named.
-
-    ``feedback=False``: the same plan compiled by position alone, the baseline
-    the thesis argues against (I.1, V.1): a
-    :class:`lama.feedback.baseline.Baseline` (no force strategy, no check,
-    every motion bounded by EMERGENCY-STOP); it senses nothing, so it takes no
-    ``decisions``."""
-    if not feedback:
-        if decisions:
-            from lama.errors import LamaUserError
-
-            raise LamaUserError("expected no decisions with the position-only compile (it senses nothing, so no "
-                                "error is predicted), found some")
-        from lama.feedback.baseline import compile_baseline
-
-        return compile_baseline(path, name)
+    ones no DECIDE named.  The same plan by position alone, the baseline the
+    thesis argues against, is :func:`lama.feedback.baseline.compile_baseline`."""
     stages: dict[str, float] = {}
     t = time.perf_counter()
     plan, model = load_plan(path, name)
