@@ -122,3 +122,13 @@ def test_cli_compile_no_feedback_writes_the_program(tmp_path, capsys):
     assert read_file(str(out)) == read_program(compile_baseline(PLAN).text, str(out))
     assert main(["compile", str(PLAN), "--no-feedback", "--explain", str(tmp_path / "x.md")]) == 2
     assert "--no-feedback" in capsys.readouterr().err
+
+
+def test_position_alone_assembles_where_the_clearance_exceeds_the_error_and_not_where_it_is_tight(capsys):
+    # the thesis's argument (I.1) on a cell nobody tuned it to: the loose shaft goes in by position,
+    # the tight one (0.0127 mm clearance, below the error) stops on the bore's rim unnoticed
+    loose = Path(__file__).resolve().parent / "data" / "shaft-loose" / "plan.lama"
+    for plan, says in ((loose, "baseline {} on kinematic: 2/2 assembled"),
+                       (SHAFT, "baseline {} on kinematic: 0/2 assembled")):
+        assert main(["verify", str(plan), "--trials", "2", "--backend", "kinematic", "--baseline"]) == 0
+        assert says.format(plan) in capsys.readouterr().out
