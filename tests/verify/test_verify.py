@@ -325,3 +325,27 @@ def test_the_physical_backend_builds_its_pads_with_the_options_grip_friction():
     assert fault_options(options, None) is options and fault_options(options, Fault("missing", "PIN")) is options
     with pytest.raises(ValueError, match="grip_friction"):
         PhysicsOptions(grip_friction=-1.0)
+
+
+def test_slip_on_physics_lets_the_pin_slide_in_the_fingers_below_emergency_stop():
+    """The position-only baseline pushes the pin onto the rim: with the pads' friction as modelled the
+    grip (2 x 0.8 x 15 N = 24 N) outlasts EMERGENCY-STOP (19.2 N), which stops the push; with it halved
+    the pin slides in the fingers at about 12 N and the stop never trips (seed 0; ~15 s)."""
+    from lama.feedback.baseline import compile_baseline
+    from lama.sim import mjcf
+    from lama.sim.physics import PhysicsOptions
+    from lama.sim.physics.constants import GRIP_FORCE
+    from lama.sim.start import Fault, fault_options
+    from lama.verify.trial import Goal, Trial, run_trial
+    from lama.constraints.relations import Ref, Relation
+
+    baseline = compile_baseline(PLAN)
+    program, (_, stop) = baseline.program, baseline.bounds[0]  # EMERGENCY-STOP, its one bound
+    goal = Goal(Relation("FITS-IN", (Ref(("PIN",)), Ref(("BLOCK", "HOLE")))), FITS)
+    peaks = {}
+    for name, options in (("held", PhysicsOptions()), ("slip", fault_options(PhysicsOptions(), Fault("slip")))):
+        r = run_trial(Trial(program, _world(), (goal,), backend="physics", seed=0, unit="INCH", options=options))
+        assert not r.assembled
+        peaks[name] = r.to_dict("INCH")["peak_forces"]["x"]
+    hold = 2.0 * mjcf.GRIP_FRICTION[0] * GRIP_FORCE
+    assert peaks["held"] >= stop and peaks["slip"] < 0.55 * hold < stop, peaks
