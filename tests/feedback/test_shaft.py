@@ -23,7 +23,7 @@ from lama.llama import read_program, to_text
 from lama.llama import tree as T
 from lama.read import load
 from lama.sim.start import Sampling
-from lama.units import LENGTH_UNITS
+from lama.units import LENGTH_UNITS, OUNCE
 from lama.verify.trial import Goal, Trial, run_trial
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -104,14 +104,22 @@ def test_the_tight_bearings_numbers_are_the_hand_worked_ones(tight):
     (c,) = h.desired
     assert c.world == "BEARING" and c.earliest < TIP * MM < c.latest
     assert _mm(_d(tight, "DROP LANDING", "distance").value) == pytest.approx(_mm(c.latest) + ACC, abs=1e-9)
-    # the thresholds: the shaft's weight (steel, 7850 kg/m^3) sets the sensing floor above 4 oz;
-    # (the planner weighs the convex pieces, whose polygon lies within 1 um of the true cylinder:
-    # 3e-4 less here)
+    # the thresholds: the sensing floor is 10 x the sensor's 0.02 N bias above the shaft's weight
+    # (steel, 7850 kg/m^3: 0.139 N; the planner weighs the convex pieces, whose polygon lies within
+    # 1 um of the true cylinder: 3e-4 less here), 0.339 N: under 4 oz, so DETECT-CONTACT is the
+    # thesis's 1.112 N and PROBE-FORCE its half; CONTACT-FORCE (a quarter, 0.278 N) is raised to
+    # the floor; the landing finds the mouth's edge with PROBE-FORCE
     weight = 7850.0 * math.pi * (R_PEG * MM) ** 2 * 36 * MM * 9.80665
+    floor = 10 * 0.02 + weight
     th = tight.steps[0].instance.thresholds
-    assert th.value("DETECT-CONTACT") == pytest.approx(10 * weight, rel=5e-4) and 10 * weight > 1.112
-    assert th.value("PROBE-FORCE") == th.value("CONTACT-FORCE") == th.value("DETECT-CONTACT")
+    assert th.value("DETECT-CONTACT") == pytest.approx(4 * OUNCE, rel=1e-12) and floor < 1.112
+    assert th.value("PROBE-FORCE") == pytest.approx(0.5 * th.value("DETECT-CONTACT"), rel=1e-12)
+    assert th.value("LANDING-FORCE") == th.value("PROBE-FORCE")
+    assert th.value("CONTACT-FORCE") == pytest.approx(floor, rel=5e-4) and floor > 0.25 * 1.112
     assert th.value("INSERT-FORCE") == pytest.approx(3 * th.value("DETECT-CONTACT"), rel=1e-12)
+    # the landing guards every translational force: the rim on the mouth's edge pushes back across x
+    landing = [e for e in tight.program.defuns()["DROP-INTO"].body if isinstance(e, T.Motion) and e.axis == "X"]
+    assert len(landing) == 1 and {t.force for t in landing[0].condition.items} == {"XFORCE", "YFORCE", "ZFORCE"}
 
 
 def test_the_loose_bearing_takes_the_straight_insertion(loose):

@@ -90,6 +90,17 @@ def guarded(verb: str, axis: str, amount: T.Expr, force: str, threshold: str) ->
     return T.Motion(verb, axis, amount, "WHILE", force_test(force, "<", T.Var(threshold)))
 
 
+def guarded_all(verb: str, axis: str, amount: T.Expr, threshold: str, axes: tuple[str, ...] = ("X", "Y", "Z")) -> T.Motion:
+    """``(CHANGE axis BY amount WHILE (AND (XFORCE < threshold) (YFORCE < threshold)
+    (ZFORCE < threshold)))``, the moving axis's test first: a guard on the force
+    along every translational axis, for a motion whose contact may push back
+    across its own axis (V.3.2; docs/compile.md, "the landing's guard").  WHILE
+    reads each force's magnitude, so one threshold bounds both signs."""
+    order = (axis,) + tuple(a for a in axes if a != axis)
+    return T.Motion(verb, axis, amount, "WHILE",
+                    T.ForceAnd(tuple(force_test(a + "FORCE", "<", T.Var(threshold)) for a in order)))
+
+
 def contact_branch(axis: str, lo: float, hi: float, dimension: str, unit: str, error: str | None) -> T.Clause:
     """``((CONTACT? axis lo hi))`` (a desired contact) or ``((CONTACT? axis lo hi)
     (ERROR "..."))`` (an accidental one), V.3.2's branches (1) and (2)."""
@@ -162,4 +173,4 @@ def at(program_: T.Program, address: tuple[int, ...]) -> T.Expr:
 
 
 __all__ = ["Emitted", "Function", "Generated", "Origin", "at", "contact_branch", "default_error", "force_test",
-           "guarded", "length", "num", "program", "signed_var", "with_comment"]
+           "guarded", "guarded_all", "length", "num", "program", "signed_var", "with_comment"]

@@ -39,7 +39,7 @@ from lama.errors import LamaPlanningError, SourceSpan
 from lama.feedback import policy
 from lama.feedback.decisions import PredictedError, StepDecisions
 from lama.feedback.codegen import (
-    Emitted, Origin, angle, contact_branch, default_error, force_test, guarded, length, signed_var,
+    Emitted, Origin, angle, contact_branch, default_error, force_test, guarded, guarded_all, length, signed_var,
 )
 from lama.feedback.history import ContactHistory, HandMotion, MotionStart
 from lama.feedback.parameters import Decision, Thresholds, quantity_text
@@ -470,7 +470,11 @@ class _Generator:
         d = [Decision("distance", distance, "length",
                       f"past the last possible desired contact ({self.L(latest)}, its contact history: "
                       f"{self.L(earliest)} to {self.L(latest)}) by the positioning error {self.L(self.acc)} (V.3.2)"),
-             Decision("threshold", self.th.value(name), "force", "LANDING-FORCE: the desired contact is detected")]
+             Decision("threshold", self.th.value(name), "force",
+                      "LANDING-FORCE on X, Y and Z: the desired contact is detected; it is the tilted front's rim on "
+                      "the mouth's edge, an edge on an edge whose normal may lie across the axis (the rim wedged "
+                      "on the edge pushes back mostly across it), so the force is bounded on every translational "
+                      "axis, not on X alone")]
         lo, hi = max(0.0, earliest - self.res), latest + self.res
         branches = self.accidental_branches(s, "X", h, "length", 1.0, desired, default_follows=True)
         branches.append(contact_branch("X", lo, hi, "length", self.unit, None))
@@ -478,7 +482,7 @@ class _Generator:
         window = Decision("contact window", hi, "length",
                           f"the desired contact's range {self.L(earliest)} to {self.L(latest)}, widened by one "
                           f"RESOLUTION ({self.L(self.res)}) each side")
-        out = [Emitted(guarded("CHANGE", "X", length(distance, self.unit), "XFORCE", name), self.origin(s, d)),
+        out = [Emitted(guarded_all("CHANGE", "X", length(distance, self.unit), name), self.origin(s, d)),
                Emitted(T.Cond(tuple(branches)), self.origin(s, (window,)))]
         self.walk.translate(0.5 * (earliest + latest) * self.ref.axis("X"))
         return out

@@ -86,9 +86,10 @@ def thresholds(world: World) -> Thresholds:
     EMERGENCY-STOP for the hand and its load in ``world`` (the rules of
     :mod:`lama.feedback.policy`)."""
     weight = load_weight(world)
-    floor = policy.SENSING_FLOOR_FACTOR * max(SENSOR_BIAS_FORCE, weight)
-    floor_why = (f"the sensing floor {floor:.3g} N is {policy.SENSING_FLOOR_FACTOR:g} x the larger of the wrist "
-                 f"sensor's bias bound ({SENSOR_BIAS_FORCE:g} N) and the held load's weight ({weight:.3g} N)")
+    floor = policy.SENSING_FLOOR_FACTOR * SENSOR_BIAS_FORCE + weight
+    floor_why = (f"the sensing floor {floor:.3g} N is {policy.SENSING_FLOOR_FACTOR:g} x the wrist sensor's bias bound "
+                 f"({SENSOR_BIAS_FORCE:g} N) above the held load's weight ({weight:.3g} N), which the "
+                 "payload-compensated sensor reads only while a support still carries the load")
     hold = GRIP_FRICTION[0] * 2.0 * GRIP_FORCE
     hold_why = (f"the grip holds {hold:.3g} N before it slips (friction {GRIP_FRICTION[0]:g} x 2 pads x "
                 f"{GRIP_FORCE:g} N squeeze)")
@@ -107,8 +108,14 @@ def thresholds(world: World) -> Thresholds:
             why += f", raised to the sensing floor: {floor_why}"
         return Decision(name, v, "force", why)
 
-    out.append(Decision("LANDING-FORCE", detect, "force", "DETECT-CONTACT: the landing detects a contact (V.4)"))
-    out.append(frac("PROBE-FORCE", policy.PROBE_FRACTION, "fig. 5.2's small edge-finding force: MATE's probes"))
+    probe = frac("PROBE-FORCE", policy.PROBE_FRACTION, "fig. 5.2's small edge-finding force: MATE's probes")
+    out.append(Decision("LANDING-FORCE", probe.value, "force",
+                        "PROBE-FORCE: the landing meets the mouth's edge, the tilted front's rim across it (fig. "
+                        "5.11b), and the peg's side on it where the lateral error exceeds the clearance: an edge is "
+                        "found with fig. 5.2's small edge-finding force, not DETECT-CONTACT (V.3.2's global "
+                        "threshold; docs/compile.md, the shaft's seed 5: 1.11 N on the edge compressed the contact "
+                        "past 0.2 x the clearance)"))
+    out.append(probe)
     out.append(frac("CONTACT-FORCE", policy.CONTACT_FRACTION,
                     "fig. 5.3's MAINTAIN-CONTACT: a touch kept while the peg turns"))
     ins = frac("INSERT-FORCE", policy.INSERT_FACTOR, "V.1.4: the threshold to insert objects in tight fits")

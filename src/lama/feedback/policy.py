@@ -17,9 +17,16 @@ from lama.units import OUNCE
 #: floor and the grip's hold: 4 oz (1.11 N), the Little Robot's
 #: (docs/semantics.md 9).
 DETECT_CONTACT_NOMINAL = 4.0 * OUNCE
-#: The sensing floor is this many times the larger of the wrist sensor's bias
-#: bound and the held load's weight: a threshold under it could trip on the
-#: bias, or on the load's own weight as the hand turns.
+#: The sensing floor is this many times the wrist sensor's bias bound above the
+#: held load's weight: a threshold under it could trip on the bias (and the
+#: hand's inertia in free motion, tens of mN), or on the load's weight, which a
+#: payload-compensated sensor reads only while a support still carries the load
+#: (at most the weight, along z; the Little Robot turns only about its vertical
+#: R, so the weight's reading never grows as the hand turns).  The weight is
+#: added once, not multiplied: a floor of 10 x the weight raised a 14 g shaft's
+#: thresholds to 1.39 N, past the force at which the soft contact of a landing
+#: on the mouth's edge compresses more than 0.2 x a 12.7 um clearance
+#: (docs/compile.md, "the shaft's seed 5").
 SENSING_FLOOR_FACTOR = 10.0
 #: Thresholds as fractions of DETECT-CONTACT, by the nature of the action
 #: (V.1.4: "Only a few values are actually used, one to detect contacts,
