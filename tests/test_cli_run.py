@@ -131,3 +131,20 @@ def test_the_trace_names_every_axis_a_statement_moves_even_when_it_did_not_move(
     still, move = [json.loads(x) for x in (tmp_path / "t.jsonl").read_text().splitlines()[1:]]
     assert still["displacements"] == {"Z": 0.0}
     assert move["displacements"] == {"X": pytest.approx(0.5)}
+
+
+def test_run_says_when_the_penetration_is_past_a_fifth_of_the_clearance(monkeypatch, capsys):
+    # lama verify counts a trial whose parts interpenetrate past 0.2 x the FITS-IN
+    # goal's clearance as not assembled; lama run gives the bound and says so.
+    from lama import cli
+    from lama.verify import trial as trial_module
+
+    argv = ["run", str(ROOT / "examples" / "inoue" / "peg.llama"), "--cell", str(ROOT / "examples" / "inoue" / "cell.lama"),
+            "--backend", "kinematic", "--seed", "2", "--goal", "(FITS-IN [PIN] [BLOCK HOLE])"]
+    assert cli.main(argv + ["--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["penetration_bound_m"] == pytest.approx(0.2 * 0.0005 * 0.0254) and doc["penetration_past_bound"] is False
+    # The same run as if its parts had met 3 um deep (the physical backend's soft contacts can).
+    monkeypatch.setattr(trial_module.TrialResult, "penetration_between_parts", property(lambda self: 3e-6))
+    cli.main(argv)
+    assert "is past 0.2 x the clearance (0.0001 in): lama verify counts this trial as not assembled" in capsys.readouterr().out

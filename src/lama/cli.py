@@ -376,6 +376,19 @@ def cmd_run(args) -> int:
     if result.penetration.deepest_pair:
         doc["penetration_pair"] = list(result.penetration.deepest_pair)
     text = result.render(unit, what=str(args.program))
+    from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION
+    from lama.verify.campaign import PENETRATION_FRACTION, clearance_of
+
+    clearance = clearance_of(goals, world)
+    if clearance is not None:  # lama verify counts a trial past this bound as not assembled
+        bound = PENETRATION_FRACTION * clearance
+        doc["penetration_bound_m"] = bound
+        doc["penetration_past_bound"] = result.penetration_between_parts > bound
+        if doc["penetration_past_bound"]:
+            k = 1.0 / LENGTH_UNITS[unit]
+            text += (f"\n  note: the penetration between parts, {result.penetration_between_parts * k:.3g} "
+                     f"{UNIT_ABBREVIATION[unit]}, is past {PENETRATION_FRACTION} x the clearance "
+                     f"({bound * k:.3g} {UNIT_ABBREVIATION[unit]}): lama verify counts this trial as not assembled")
     _emit(args, doc, text)
     return EXIT_OK if result.assembled else EXIT_FAILED
 
