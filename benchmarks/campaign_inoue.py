@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -44,6 +43,7 @@ from lama.read import load
 from lama.sim.physics import PhysicsOptions
 from lama.units import INCH
 from lama.verify.trial import Goal, Trial, run_trial
+from lama.verify.stats import wilson
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "src" / "lama" / "examples" / "inoue"
 CELL = EXAMPLES / "cell.lama"
@@ -88,17 +88,6 @@ def trial(args) -> dict:
         "simulated_s": r.simulated_s, "wall_s": r.wall_s,
         "errors": {"hand_um": [e * 1e6 for e in r.start.hand_error], "block_um": [float(v) * 1e6 for v in block]},
     }
-
-
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson's score interval for k successes in n trials."""
-    if n == 0:
-        return 0.0, 1.0
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return max(0.0, c - h), min(1.0, c + h)
 
 
 def main(argv=None) -> int:

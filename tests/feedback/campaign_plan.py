@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
@@ -24,6 +23,7 @@ from lama.feedback.compile import compile_plan
 from lama.read.model import load_plan
 from lama.units import LENGTH_UNITS
 from lama.verify.trial import Goal, Trial, run_trial
+from lama.verify.stats import wilson
 
 #: As benchmarks/campaign_inoue.py: the penetration bound, a fraction of the radial clearance.
 PENETRATION_LIMIT = 0.2
@@ -45,14 +45,6 @@ def _trial(args) -> dict:
             "detail": r.goals[0].verdict.render(compiled.unit), "penetration_um": r.penetration_between_parts * 1e6,
             "motions": len(r.trace), "simulated_s": r.simulated_s, "wall_s": r.wall_s,
             "bound_um": PENETRATION_LIMIT * g.clearance * 1e6}
-
-
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return max(0.0, c - h), min(1.0, c + h)
 
 
 def main(argv=None) -> int:

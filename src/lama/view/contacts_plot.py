@@ -24,10 +24,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from lama.errors import LamaUserError
 from lama.llama import tree as T
 from lama.units import LENGTH_UNITS, UNIT_ABBREVIATION
-from lama.view.plot import _pyplot
+from lama.view.plot import _pyplot, save_figure
 
 #: Bar colours by the contact's base class.
 CLASS_COLOUR = {"desired": "#3a9d5d", "accidental": "#d8634f"}
@@ -154,12 +153,7 @@ def write_contacts_plot(compiled, output: str) -> tuple[MotionPanel, ...]:
     .pdf); the panels drawn."""
     panels = contacts_data(compiled)
     fig = contacts_figure(panels, f"{compiled.plan}: predicted contacts per motion")
-    try:
-        fig.savefig(output)
-    except (OSError, ValueError) as e:
-        raise LamaUserError(f"expected a writable .svg, .png or .pdf file, found {output}: {e}") from None
-    finally:
-        _pyplot().close(fig)
+    save_figure(fig, output)
     return panels
 
 

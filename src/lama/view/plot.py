@@ -91,17 +91,23 @@ def _metres(symbol: str) -> float:
     return LENGTH_UNITS[{s: u for u, s in UNIT_ABBREVIATION.items()}[symbol]]
 
 
-def write_forces_plot(trace: Trace, output: str) -> int:
-    """Write the plot of ``trace`` to ``output`` (its suffix picks the format: .svg,
-    .png, .pdf); the number of motion spans drawn."""
-    fig = forces_figure(trace)
+def save_figure(fig, output: str) -> None:
+    """Write ``fig`` to ``output`` (its suffix picks the format: .svg, .png,
+    .pdf) and close it; an unwritable file is the user's error."""
     try:
         fig.savefig(output)
     except (OSError, ValueError) as e:
         raise LamaUserError(f"expected a writable .svg, .png or .pdf file, found {output}: {e}") from None
     finally:
         _pyplot().close(fig)
+
+
+def write_forces_plot(trace: Trace, output: str) -> int:
+    """Write the plot of ``trace`` to ``output`` (its suffix picks the format: .svg,
+    .png, .pdf); the number of motion spans drawn."""
+    fig = forces_figure(trace)
+    save_figure(fig, output)
     return len(trace.motions)
 
 
-__all__ = ["TERMINATION_COLOUR", "forces_figure", "write_forces_plot"]
+__all__ = ["TERMINATION_COLOUR", "forces_figure", "save_figure", "write_forces_plot"]

@@ -17,9 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lama.errors import LamaUserError
 from lama.units import LENGTH_UNITS
-from lama.view.plot import _pyplot
+from lama.view.plot import _pyplot, save_figure
 
 #: Bar colours of the trials' kinds.
 KIND_COLOUR = {"assembled": "#3a9d5d", "detected failure": "#d8b44f", "undetected failure": "#c0392b",
@@ -84,12 +83,7 @@ def verify_figure(rows: list[dict], kinds: tuple[str, ...], bound_m: float | Non
 def write_verify_plot(rows: list[dict], kinds: tuple[str, ...], bound_m: float | None, output: str) -> None:
     """Write the campaign's figure to ``output`` (.svg, .png, .pdf)."""
     fig = verify_figure(rows, kinds, bound_m)
-    try:
-        fig.savefig(output)
-    except (OSError, ValueError) as e:
-        raise LamaUserError(f"expected a writable .svg, .png or .pdf file, found {output}: {e}") from None
-    finally:
-        _pyplot().close(fig)
+    save_figure(fig, output)
 
 
 __all__ = ["KIND_COLOUR", "PENETRATION_BINS", "verify_figure", "write_verify_plot"]
